@@ -1,0 +1,67 @@
+Info<< "Reading field rho\n" << endl;
+volScalarField rho
+(
+    IOobject
+    (
+        "rho",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+Info<< "Reading field U\n" << endl;
+volVectorField U
+(
+    IOobject
+    (
+        "U",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+vibratedBed bed(mesh);
+
+// The file gives p its boundary conditions; its values follow from rho.
+Info<< "Reading field p\n" << endl;
+volScalarField p
+(
+    IOobject
+    (
+        "p",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+mesh.setFluxRequired(p.name());
+
+volScalarField psi("psi", bed.psi(rho));
+
+bed.checkBounded(rho, U);
+#include "closure.H"
+
+#include "compressibleCreatePhi.H"
+
+// Mass-flux density, for the period-averaged mass flux of the function
+// objects: the honest measure of the mean flow in a compressible response.
+volVectorField rhoU
+(
+    IOobject
+    (
+        "rhoU",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE
+    ),
+    rho*U
+);

@@ -1,0 +1,57 @@
+volScalarField rAU(1.0/UEqn.A());
+surfaceScalarField rhorAUf("rhorAUf", fvc::interpolate(rho*rAU));
+volVectorField HbyA(constrainHbyA(rAU*UEqn.H(), U, p));
+
+if (pimple.nCorrPISO() <= 1)
+{
+    tUEqn.clear();
+}
+
+// The body force acts on the faces, where it balances the pressure gradient
+// exactly in a resting stratified bed (as phig does in buoyantPimpleFoam).
+const surfaceScalarField rhof("rhof", fvc::interpolate(rho));
+const surfaceScalarField phig("phig", rhof*(bodyForce & mesh.Sf()));
+
+surfaceScalarField phiHbyA
+(
+    "phiHbyA",
+    rhof*fvc::flux(HbyA)
+  + rhorAUf*fvc::ddtCorr(rho, U, phi)
+  + rhorAUf*phig
+);
+
+// Wall pressure gradients that make the wall mass flux vanish
+constrainPressure(p, rho, U, phiHbyA, rhorAUf);
+
+fvScalarMatrix pDDtEqn(fvc::ddt(rho) + psi*correction(fvm::ddt(p)));
+
+if (pimple.transonic())
+{
+    // The face density is carried by the convection of p, upwind-biased by
+    // its scheme, which keeps it bounded through the shocks of the scene.
+    const surfaceScalarField phid
+    (
+        "phid",
+        (fvc::interpolate(psi)/rhof)*phiHbyA
+    );
+    phiHbyA -= fvc::interpolate(psi*p)*phiHbyA/rhof;
+    pDDtEqn += fvm::div(phid, p);
+}
+pDDtEqn += fvc::div(phiHbyA);
+
+while (pimple.correctNonOrthogonal())
+{
+    fvScalarMatrix pEqn(pDDtEqn - fvm::laplacian(rhorAUf, p));
+
+    pEqn.solve(mesh.solver(p.select(pimple.finalInnerIter())));
+
+    if (pimple.finalNonOrthogonalIter())
+    {
+        phi = phiHbyA + pEqn.flux();
+    }
+}
+
+U = HbyA + rAU*fvc::reconstruct(phig - fvc::snGrad(p)*mesh.magSf());
+U.correctBoundaryConditions();
+
+#include "rhoEqn.H"

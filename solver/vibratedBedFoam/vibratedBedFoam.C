@@ -1,0 +1,120 @@
+/*---------------------------------------------------------------------------*\
+Application
+    vibratedBedFoam
+
+Group
+    grpCompressibleSolvers
+
+Description
+    Transient solver for the hydrodynamic model of granular convection in a
+    vertically vibrated bed (Hayakawa, Yue and Hong, PRL 75, 2328, 1995),
+    in the frame of the box:
+
+        d(rho)/dt + div(rho U) = 0
+
+        d(rho U)/dt + div(rho U U)
+            = rho (drive(t) - g - lambda) z
+            - grad(P)
+            + rho nu [lap(U) + chi grad(div(U))]
+
+        P = T rho/(1 - b rho),   T constant
+
+    with drive(t) = Gamma g sin(omega t) by default (any Function1), nu = 1/R,
+    and lambda = drive - g while the bed rests on the plate (plateContact),
+    else 0.  There is no energy equation: the granular temperature is fixed.
+
+    Formulation: pressure-based PIMPLE with the transonic pressure equation
+    of rhoPimpleFoam.  The scene is strongly compressible (shocks cross the
+    box twice a period, Mach numbers above 1, density ratios near 40): the
+    transonic form carries the face density by an upwind-biased convection
+    of P, which stays bounded there, and it allows acoustic Courant numbers
+    above 1.  The density is then advanced by continuity with the final mass
+    flux, so that the total mass is conserved to round-off, and P follows
+    from the closure.  The body force enters on the faces, balanced against
+    the pressure gradient, so that a resting stratified bed stays at rest.
+    The time step keeps both the flow and the acoustic Courant numbers below
+    maxCo and maxAcousticCo.
+
+    Fields:
+    \table
+        Field  | Meaning                                   | Written
+        rho    | density (number of grains per volume)     | yes
+        U      | velocity, box frame                       | yes
+        p      | granular pressure P(rho); file gives BCs  | yes
+        phi    | mass flux through the faces               | yes
+        rhoU   | mass-flux density, for period averages    | no
+    \endtable
+
+    Stops at once, naming the cell, the value and the time, if rho <= 0,
+    b rho >= 1 or any value is not finite.
+
+\*---------------------------------------------------------------------------*/
+
+#include "fvCFD.H"
+#include "pimpleControl.H"
+#include "vibratedBed.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+int main(int argc, char *argv[])
+{
+    argList::addNote
+    (
+        "Hydrodynamic model of granular convection in a vibrated bed:"
+        " compressible momentum, vibrated gravity, P = T rho/(1 - b rho)."
+    );
+
+    #include "postProcess.H"
+
+    #include "addCheckCaseOptions.H"
+    #include "setRootCaseLists.H"
+    #include "createTime.H"
+    #include "createMesh.H"
+    #include "createControl.H"
+    #include "createFields.H"
+
+    Info<< "\nStarting time loop\n" << endl;
+
+    while (runTime.run())
+    {
+        #include "readTimeControls.H"
+        #include "courantNo.H"
+        #include "setDeltaT.H"
+
+        ++runTime;
+
+        Info<< "Time = " << runTime.timeName() << nl << endl;
+
+        const dimensionedVector bodyForce(bed.bodyForce());
+
+        // --- Pressure-velocity PIMPLE corrector loop
+        while (pimple.loop())
+        {
+            if (pimple.firstIter())
+            {
+                #include "rhoEqn.H"
+            }
+
+            #include "UEqn.H"
+
+            // --- Pressure corrector loop
+            while (pimple.correct())
+            {
+                #include "pEqn.H"
+            }
+        }
+
+        rhoU = rho*U;
+
+        runTime.write();
+
+        runTime.printExecutionTime(Info);
+    }
+
+    Info<< "End\n" << endl;
+
+    return 0;
+}
+
+
+// ************************************************************************* //
