@@ -1,0 +1,5 @@
+"""``python -m pyanalysis``: see :mod:`pyanalysis.cli`."""
+
+from pyanalysis.cli import main
+
+raise SystemExit(main())

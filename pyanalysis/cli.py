@@ -1,0 +1,59 @@
+"""The single command-line entry point, ``python -m pyanalysis``.
+
+Commands come in groups (``theory`` now; ``scene``, ``sweep`` ... later).  Each
+group is a module listed in :data:`COMMAND_GROUPS` that provides
+``add_parser(subparsers)``; it registers its subcommands and gives each a
+``func(args) -> int`` default.  A bad parameter anywhere ends the program with
+one line on stderr and exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+from collections.abc import Sequence
+from typing import NoReturn
+
+from pyanalysis.errors import ParameterError
+
+__all__ = ["COMMAND_GROUPS", "build_parser", "main"]
+
+logger = logging.getLogger(__name__)
+
+#: Modules that contribute a command group; append a module path to add one.
+COMMAND_GROUPS: list[str] = ["pyanalysis.theory.cli"]
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose usage errors are a single line (status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser: global options plus every group in :data:`COMMAND_GROUPS`."""
+    parser = _Parser(prog="pyanalysis",
+                     description="Granular convection (Hayakawa, Yue & Hong 1995): "
+                                 "theory, cases and analysis.")
+    parser.add_argument("-v", "--verbose", action="count", default=0,
+                        help="more log output (-v info, -vv debug)")
+    subparsers = parser.add_subparsers(dest="group", metavar="GROUP", required=True)
+    for name in COMMAND_GROUPS:
+        importlib.import_module(name).add_parser(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), run the command, return its exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    level = (logging.WARNING, logging.INFO, logging.DEBUG)[min(args.verbose, 2)]
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return int(args.func(args))
+    except ParameterError as exc:
+        print(f"pyanalysis: error: {exc}", file=sys.stderr)
+        return 2
