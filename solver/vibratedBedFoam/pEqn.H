@@ -29,12 +29,23 @@ if (pimple.transonic())
 {
     // The face density is carried by the convection of p, upwind-biased by
     // its scheme, which keeps it bounded through the shocks of the scene.
-    const surfaceScalarField phid
+    surfaceScalarField phid
     (
         "phid",
         (fvc::interpolate(psi)/rhof)*phiHbyA
     );
-    phiHbyA -= fvc::interpolate(psi*p)*phiHbyA/rhof;
+
+    // Walls carry no mass flux, which constrainPressure has already set;
+    // a transonic part there would leak the change of the wall pressure.
+    forAll(phid.boundaryField(), patchi)
+    {
+        if (!phid.boundaryField()[patchi].coupled())
+        {
+            phid.boundaryFieldRef()[patchi] = 0;
+        }
+    }
+
+    phiHbyA -= fvc::interpolate(psi*p)/fvc::interpolate(psi)*phid;
     pDDtEqn += fvm::div(phid, p);
 }
 pDDtEqn += fvc::div(phiHbyA);
