@@ -16,6 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from pyanalysis.theory.onset import onset  # noqa: E402
@@ -31,6 +32,7 @@ MAP_RANGES: dict[str, np.ndarray] = {
     "R": np.geomspace(1.0, 300.0, 12),
     "T": np.geomspace(1.0, 100.0, 12),
 }
+_MAP_TICKS: dict[str, list[float]] = {"L": [3, 5, 10, 20, 40], "R": [1, 10, 100], "T": [1, 10, 100]}
 
 
 def plot_fig1(path: str | Path, params: ModelParameters | None = None, *,
@@ -128,6 +130,8 @@ def plot_stability_map(path: str | Path, params: ModelParameters | None = None,
                     label=method)
         ax.axvline(getattr(p, name), color="0.6", lw=0.6, ls=":")
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_xticks(_MAP_TICKS[name], labels=[f"{t:g}" for t in _MAP_TICKS[name]])
         ax.set_xlabel(name)
     axes[0].set_ylabel(r"$\Gamma_c$")
     axes[0].legend(frameon=False)
