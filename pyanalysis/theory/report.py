@@ -11,7 +11,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 from pyanalysis.theory.bounce import GAMMA_MAX, bounce
-from pyanalysis.theory.floquet import floquet_exponent
+from pyanalysis.theory.floquet import floquet_exponent, floquet_peak
 from pyanalysis.theory.onset import onset
 from pyanalysis.theory.stability import ModelParameters, sigma_eff, sigma_eff_zero, sigma_m
 
@@ -61,6 +61,7 @@ def reference_report(params: ModelParameters | None = None) -> dict[str, Any]:
     floquet, t_floq = _timed(lambda: onset(p, "floquet"))
     _, t_exp = _timed(lambda: floquet_exponent(0.3, 1.2, p))
     peak12 = sigma_m(1.2, p)
+    floquet12 = floquet_peak(1.2, p)
     report: dict[str, Any] = {
         "parameters": {"L": p.L, "R": p.R, "T": p.T, "chi": p.chi, "m": p.m, "Rh": p.Rh},
         "gamma_max": {"value": GAMMA_MAX, "formula": "sqrt(1 + pi^2)",
@@ -80,7 +81,8 @@ def reference_report(params: ModelParameters | None = None) -> dict[str, Any]:
         "onset_paper": {"gamma_c": PAPER["gamma_c"], "q_c": PAPER["q_c"]},
         "onset_shift_floquet_minus_averaged": floquet.gamma_c - averaged.gamma_c,
         "q_m(gamma=1.2)": {"computed": peak12.q, "sigma_m": peak12.value,
-                           "paper": PAPER["q_m(gamma=1.2)"]},
+                           "paper": PAPER["q_m(gamma=1.2)"],
+                           "floquet": floquet12.q, "floquet_exponent": floquet12.value},
         "sigma_eff_zero": {"closed_form": sigma_eff_zero(p),
                            "computed_gamma=1.2": float(sigma_eff(0.0, 1.2, p)),
                            "formula": "-2 pi^7 T / (Rh^2 L^6) for m = 1"},

@@ -99,3 +99,14 @@ def test_floquet_onset_beside_averaged():
     below = floquet_exponent(np.linspace(0.0, 1.0, 201), floquet.gamma_c - 1e-4, PAPER)
     above = float(floquet_exponent(floquet.q_c, floquet.gamma_c + 1e-4, PAPER))
     assert below.max() < 0.0 < above
+
+
+def test_floquet_selects_longer_waves_at_gamma_1p2():
+    """Finding, not a paper number: at Gamma = 1.2 the exact ODE's fastest-growing q is
+    about 0.24, well below the averaged q_m = 0.41 (the paper's "about 0.4")."""
+    from pyanalysis.theory.floquet import floquet_peak
+    from pyanalysis.theory.stability import sigma_m
+
+    exact = floquet_peak(1.2, PAPER)
+    assert exact.value > 0.0
+    assert 0.2 < exact.q < 0.27 < 0.4 < sigma_m(1.2, PAPER).q
