@@ -53,7 +53,7 @@ Foam::vibratedBed::vibratedBed(const fvMesh& mesh)
     require(b_.value() >= 0, "b", "b >= 0");
     require(nu_.value() > 0, "nu", "nu = 1/R > 0");
     require(chi_ >= 0, "chi", "chi >= 0");
-    require(g_.value() > 0, "g", "g > 0");
+    require(g_.value() >= 0, "g", "g >= 0");
     require(omega_.value() > 0, "omega", "omega > 0");
 
     Info<< "Granular bed: T = " << T_.value() << ", b = " << b_.value()
@@ -74,6 +74,12 @@ void Foam::vibratedBed::logDimensionlessGroups() const
     // Units of the paper: time 1/omega, length g/omega^2, velocity g/omega.
     const scalar w = omega_.value();
     const scalar g = g_.value();
+    if (g == 0)
+    {
+        Info<< "No gravity: the paper's dimensionless groups are undefined"
+            << nl << endl;
+        return;
+    }
     const scalar period = constant::mathematical::twoPi/w;
 
     // Gamma is the drive's peak over one period in units of g, whatever

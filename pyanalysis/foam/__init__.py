@@ -1,0 +1,37 @@
+"""Cases of the OpenFOAM solver: make, run, read.
+
+Everything here needs ``./Allwmake`` to have built the solver, except
+:func:`make_case` and the readers, which need only the files.
+"""
+
+from pyanalysis.foam.case import SIDE_WALLS, CaseFailed, check_parameters, make_case, read_parameters, run_case
+from pyanalysis.foam.environment import FoamNotBuilt, solver_available
+from pyanalysis.foam.fields import write_internal_field
+from pyanalysis.foam.read import (
+    TimeSeries,
+    box_field,
+    list_times,
+    read_cells,
+    read_field,
+    read_probes,
+    read_total_mass,
+)
+
+__all__ = [
+    "SIDE_WALLS",
+    "CaseFailed",
+    "FoamNotBuilt",
+    "TimeSeries",
+    "box_field",
+    "check_parameters",
+    "list_times",
+    "make_case",
+    "read_cells",
+    "read_field",
+    "read_parameters",
+    "read_probes",
+    "read_total_mass",
+    "run_case",
+    "solver_available",
+    "write_internal_field",
+]
