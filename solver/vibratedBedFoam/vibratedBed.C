@@ -203,13 +203,18 @@ void Foam::vibratedBed::checkBounded
             FatalErrorInFunction
                 << "stopping at time " << mesh_.time().timeName() << ": "
                 << why << nl
-                << "    field rho = " << r << ", U = " << U[celli]
-                << ", b rho = " << b*r << nl
-                << "    in cell " << celli << " at " << mesh_.C()[celli]
-                << (Pstream::parRun()
-                    ? " on processor " + Foam::name(Pstream::myProcNo())
-                    : string())
-                << nl << exit(FatalError);
+                << "    field rho = " << r << ", U = " << U[celli];
+            if (!idealGas())
+            {
+                FatalError<< ", b rho = " << b*r;
+            }
+            FatalError
+                << nl << "    in cell " << celli << " at " << mesh_.C()[celli];
+            if (Pstream::parRun())
+            {
+                FatalError<< " on processor " << Pstream::myProcNo();
+            }
+            FatalError<< nl << exit(FatalError);
         }
     }
 }
