@@ -1,0 +1,381 @@
+"""Measures of a simulated vibrated bed, computed from plain arrays.
+
+Pure numpy/scipy: no files and no OpenFOAM, so every function is testable
+against analytic fields.  :mod:`pyanalysis.scenes` reads a run and calls
+these.  Units are the paper's (g = omega = 1), so the drive's angular
+frequency is 1 unless a caller says otherwise.
+
+Fields on the box grid are arrays of shape ``(nz, nx)`` (z the row index,
+x the column index), sampled at the cell centres of a uniform mesh of
+``nx x nz`` cells filling ``[0, L] x [0, H]``, as
+:func:`pyanalysis.foam.box_field` returns them.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.fft
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize_scalar
+
+from pyanalysis.errors import ParameterError, check_finite, check_integer, check_positive
+
+__all__ = [
+    "Tone",
+    "dominant_tone",
+    "stream_function",
+    "stream_function_from_faces",
+    "solenoidal_residual",
+    "circulation_amplitude",
+    "roll_count",
+    "roll_wavenumber",
+    "sound_speed",
+    "mach_number",
+    "density_ratio",
+]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Tone:
+    """The strongest oscillation of a signal, ``mean + amplitude sin(omega t + phase)``.
+
+    Attributes
+    ----------
+    omega : float
+        Angular frequency (the drive's is 1 in the paper's units).
+    amplitude : float
+        Amplitude of that sine (for a square wave of half-height h, 4 h/pi).
+    phase : float
+        Phase in (-pi, pi] of the signal's component at the drive frequency
+        against the drive ``sin(omega_drive t)``: positive when it leads.
+    mean : float
+        The signal's mean over the fitted interval.
+    sine_fraction : float
+        Share of the signal's variance that the fitted sine explains (the
+        fit's R^2): 1 for a pure sine, 8/pi^2 = 0.81 for a square wave.
+    """
+
+    omega: float
+    amplitude: float
+    phase: float
+    mean: float
+    sine_fraction: float
+
+
+def _sine_fit(t: NDArray[np.float64], y: NDArray[np.float64],
+              omega: float) -> tuple[NDArray[np.float64], float]:
+    """Least-squares ``c + a cos(omega t) + b sin(omega t)``: coefficients and residual."""
+    basis = np.column_stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)])
+    coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+    residual = y - basis @ coef
+    return coef, float(residual @ residual)
+
+
+def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
+                  omega_drive: float = 1.0) -> Tone:
+    """Frequency, amplitude and phase of the strongest oscillation after ``t_start``.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, increasing; the spacing may vary (an adaptive time step).
+    signal : array_like, shape (n,)
+        The samples, e.g. a probe's v_z.
+    t_start : float
+        Discard the spin-up before this time.
+    omega_drive : float
+        The drive's angular frequency, the reference of the phase.
+
+    Returns
+    -------
+    Tone
+
+    Raises
+    ------
+    ParameterError
+        If fewer than 16 samples or less than one period of the tone lie
+        after ``t_start``, or the signal is constant.
+
+    Notes
+    -----
+    Two stages.  A Hann-windowed FFT of the signal interpolated onto a
+    uniform grid picks the peak bin, refined by a parabola through the log
+    magnitudes of the bin and its neighbours.  That estimate seeds a
+    least-squares fit of ``c + a cos(omega t) + b sin(omega t)`` to the raw
+    samples, minimised over omega within one bin: the fitted frequency is
+    limited by the noise, not by the bin width ``2 pi/(t_end - t_start)``,
+    so a record of a few tens of periods resolves far below 1% of the drive.
+    """
+    t_all = np.asarray(t, dtype=float)
+    y_all = np.asarray(signal, dtype=float)
+    if t_all.shape != y_all.shape or t_all.ndim != 1:
+        raise ParameterError("signal", y_all.shape, f"one value per time, shape {t_all.shape}")
+    t_start = check_finite("t_start", t_start)
+    omega_drive = check_positive("omega_drive", omega_drive)
+    keep = t_all >= t_start
+    time, y = t_all[keep], y_all[keep]
+    if time.size < 16:
+        raise ParameterError("t_start", t_start, f"t_start < t[-16] = {t_all[-16]:.6g}"
+                             if t_all.size >= 16 else "a signal of at least 16 samples",
+                             "too few samples after the spin-up")
+    if not np.all(np.diff(time) > 0):
+        raise ParameterError("t", "not increasing", "strictly increasing sample times")
+    if np.ptp(y) == 0:
+        raise ParameterError("signal", float(y[0]), "a signal that varies", "constant signal")
+
+    duration = time[-1] - time[0]
+    uniform = np.linspace(time[0], time[-1], time.size)
+    windowed = (np.interp(uniform, time, y) - y.mean()) * np.hanning(time.size)
+    spectrum = np.abs(np.fft.rfft(windowed))
+    peak = 1 + int(np.argmax(spectrum[1:-1]))
+    left, centre, right = np.log(spectrum[peak - 1: peak + 2] + 1e-300)
+    curvature = left - 2 * centre + right
+    offset = 0.5 * (left - right) / curvature if curvature < 0 else 0.0
+    bin_width = 2 * math.pi / duration
+    omega_guess = (peak + offset) * bin_width * (time.size - 1) / time.size
+    if omega_guess * duration < 2 * math.pi:
+        raise ParameterError("t_start", t_start, f"a record of at least one period "
+                             f"({2 * math.pi / omega_guess:.4g}) after t_start",
+                             "the tone is too slow for the record")
+
+    best = minimize_scalar(lambda w: _sine_fit(time, y, w)[1],
+                           bounds=(omega_guess - bin_width, omega_guess + bin_width),
+                           method="bounded", options={"xatol": 1e-10 * omega_guess})
+    omega = float(best.x)
+    (c, a, b), residual = _sine_fit(time, y, omega)
+    amplitude = math.hypot(a, b)
+    # a cos + b sin = r sin(omega t + phase).  The phase is taken from the
+    # component at the drive frequency, so that a tone a hair off the drive
+    # does not make it depend on the time origin.
+    (_, a_drive, b_drive), _ = _sine_fit(time, y, omega_drive)
+    phase = math.atan2(a_drive, b_drive)
+    logger.debug("tone: FFT %.6g, fit %.8g, amplitude %.6g", omega_guess, omega, amplitude)
+    spread = float(np.sum((y - y.mean()) ** 2))
+    return Tone(omega=omega, amplitude=amplitude, phase=phase, mean=float(c),
+                sine_fraction=1.0 - residual / spread)
+
+
+def _check_box(name: str, field: NDArray[np.float64]) -> None:
+    if field.ndim != 2 or min(field.shape) < 3:
+        raise ParameterError(name, field.shape, "a box field of shape (nz, nx), nx, nz >= 3")
+    if not np.all(np.isfinite(field)):
+        raise ParameterError(name, "non-finite values", "finite values")
+
+
+def _dirichlet_poisson(rhs: NDArray[np.float64], dx: float, dz: float) -> NDArray[np.float64]:
+    """Solve lap(psi) = rhs at cell centres with psi = 0 on the four walls.
+
+    The type-II sine transform diagonalises the 5-point Laplacian with that
+    condition: its modes vanish half a cell outside the first and last centre.
+    """
+    nz, nx = rhs.shape
+    kx = np.pi * np.arange(1, nx + 1) / nx
+    kz = np.pi * np.arange(1, nz + 1) / nz
+    eigen = (-(2 - 2 * np.cos(kz))[:, None] / dz**2
+             - (2 - 2 * np.cos(kx))[None, :] / dx**2)
+    return scipy.fft.idstn(scipy.fft.dstn(rhs, type=2) / eigen, type=2)
+
+
+def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float) -> NDArray[np.float64]:
+    """Stream function of a mean 2D mass flux in a closed box.
+
+    Parameters
+    ----------
+    flux_x, flux_z : array_like, shape (nz, nx)
+        The mean mass flux ``<rho U>`` at the cell centres.
+    L, H : float
+        Box width and height.
+
+    Returns
+    -------
+    ndarray, shape (nz, nx)
+        psi at the cell centres, with ``flux_x = d psi/dz`` and
+        ``flux_z = -d psi/dx``.  A maximum of psi turns counter-clockwise
+        with x to the right and z up: psi = sin(pi x/L) sin(pi z/H) carries
+        the flux in +x along the bottom and up the right-hand wall.
+
+    Notes
+    -----
+    The mean flux is divergence-free only approximately: it is interpolated
+    to the cell centres, and over a finite window the mean of d rho/dt is
+    not quite zero.  Integrating ``flux_x`` in z from the bottom would carry
+    that error up to a non-zero psi on the top wall and depend on the
+    direction of integration.  Instead psi solves
+
+        lap(psi) = d flux_x/dz - d flux_z/dx,   psi = 0 on all four walls,
+
+    which makes ``curl psi`` the least-squares solenoidal part of the flux
+    (the Helmholtz projection for impermeable walls) and discards the
+    divergent remainder; :func:`solenoidal_residual` measures how large that
+    remainder was.  The derivatives are second-order central differences
+    (one-sided, also second order, on the first and last cells), the Poisson problem is solved
+    exactly by fast sine transforms.
+    """
+    fx = np.asarray(flux_x, dtype=float)
+    fz = np.asarray(flux_z, dtype=float)
+    _check_box("flux_x", fx)
+    if fz.shape != fx.shape:
+        raise ParameterError("flux_z", fz.shape, f"the shape of flux_x, {fx.shape}")
+    _check_box("flux_z", fz)
+    L, H = check_positive("L", L), check_positive("H", H)
+    nz, nx = fx.shape
+    dx, dz = L / nx, H / nz
+    vorticity = (np.gradient(fx, dz, axis=0, edge_order=2)
+                 - np.gradient(fz, dx, axis=1, edge_order=2))
+    return _dirichlet_poisson(vorticity, dx, dz)
+
+
+def stream_function_from_faces(face_flux_x: ArrayLike, depth: float) -> NDArray[np.float64]:
+    """Stream function at the cell corners from the mass fluxes through the x-faces.
+
+    Parameters
+    ----------
+    face_flux_x : array_like, shape (nz, nx + 1)
+        The mean mass flux through each face normal to x (mass per time,
+        positive in +x), the walls' faces included, row k the cells of row k.
+    depth : float
+        The mesh's depth in y, by which the face areas are divided.
+
+    Returns
+    -------
+    ndarray, shape (nz + 1, nx + 1)
+        psi at the corners, 0 along the bottom, with the convention of
+        :func:`stream_function`.  For a flux that conserves mass through
+        every cell, psi is 0 along the other walls too; its top row is the
+        net flux through each column of faces, the closure error.
+
+    Notes
+    -----
+    Finite-volume fluxes balance exactly, so summing the x-face fluxes up a
+    column integrates ``d psi/dz = flux_x`` with no discretisation error:
+    psi between two corners is the flux through the face that joins them.
+    """
+    faces = np.asarray(face_flux_x, dtype=float)
+    if faces.ndim != 2 or faces.shape[1] < 2:
+        raise ParameterError("face_flux_x", faces.shape, "shape (nz, nx + 1), nx >= 1")
+    depth = check_positive("depth", depth)
+    return np.vstack([np.zeros(faces.shape[1]), np.cumsum(faces, axis=0)]) / depth
+
+
+def solenoidal_residual(flux_x: ArrayLike, flux_z: ArrayLike, psi: ArrayLike,
+                        L: float, H: float) -> float:
+    """Relative size of the part of a flux that ``curl psi`` does not carry.
+
+    Returns
+    -------
+    float
+        ``||F - curl psi|| / ||F||`` over the interior cells (RMS norms),
+        0 for a discretely solenoidal flux up to the truncation error.
+    """
+    fx, fz = np.asarray(flux_x, dtype=float), np.asarray(flux_z, dtype=float)
+    p = np.asarray(psi, dtype=float)
+    nz, nx = p.shape
+    dx, dz = check_positive("L", L) / nx, check_positive("H", H) / nz
+    inner = (slice(1, -1), slice(1, -1))
+    dx_part = fx - np.gradient(p, dz, axis=0, edge_order=2)
+    dz_part = fz + np.gradient(p, dx, axis=1, edge_order=2)
+    size = np.sqrt(np.mean(fx[inner]**2 + fz[inner]**2))
+    if size == 0:
+        return 0.0
+    return float(np.sqrt(np.mean(dx_part[inner]**2 + dz_part[inner]**2)) / size)
+
+
+def circulation_amplitude(psi: ArrayLike) -> float:
+    """The mean-flow circulation amplitude A = max |psi|."""
+    return float(np.max(np.abs(np.asarray(psi, dtype=float))))
+
+
+def roll_count(psi: ArrayLike, threshold: float = 0.05) -> int:
+    """The number of rolls: sign changes of psi across x at mid-height, plus one.
+
+    Parameters
+    ----------
+    psi : array_like, shape (nz, nx)
+        Stream function on the box grid.
+    threshold : float
+        Values with ``|psi| < threshold * max |psi|`` on the mid-height line
+        are taken as zero, so that noise about a node is not counted as rolls.
+
+    Returns
+    -------
+    int
+        Neighbouring rolls turn in opposite senses, so psi changes sign
+        between them; 0 when psi vanishes on the whole line.
+    """
+    p = np.asarray(psi, dtype=float)
+    _check_box("psi", p)
+    threshold = check_positive("threshold", threshold)
+    if threshold >= 1:
+        raise ParameterError("threshold", threshold, "0 < threshold < 1")
+    nz = p.shape[0]
+    # Mid-height: the middle row, or the mean of the two middle rows.
+    line = p[nz // 2] if nz % 2 else 0.5 * (p[nz // 2 - 1] + p[nz // 2])
+    peak = np.max(np.abs(line))
+    if peak == 0:
+        return 0
+    signs = np.sign(line[np.abs(line) >= threshold * peak])
+    return int(np.count_nonzero(np.diff(signs))) + 1
+
+
+def roll_wavenumber(rolls: int, L: float) -> float:
+    """Horizontal wavenumber of ``rolls`` rolls filling a width ``L``.
+
+    A pair of counter-rotating rolls is one wavelength, so
+    ``q = 2 pi/(2 L/rolls) = pi rolls/L`` (two rolls in L = 10: q = 0.63).
+    """
+    return math.pi * check_integer("rolls", rolls, 1) / check_positive("L", L)
+
+
+def sound_speed(rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
+    """Sound speed of the closure P = T rho/(1 - b rho): c = sqrt(T)/(1 - b rho).
+
+    Raises
+    ------
+    ParameterError
+        If ``T <= 0``, ``b < 0`` or ``b rho >= 1`` anywhere (the pressure
+        diverges there).
+    """
+    T = check_positive("T", T)
+    b = check_finite("b", b)
+    if b < 0:
+        raise ParameterError("b", b, "0 <= b < inf")
+    r = np.asarray(rho, dtype=float)
+    packing = b * r
+    if np.any(packing >= 1) or np.any(r <= 0):
+        raise ParameterError("rho", float(np.max(r)) if np.any(packing >= 1) else float(np.min(r)),
+                             f"0 < rho < 1/b = {1 / b:.6g}" if b > 0 else "rho > 0")
+    return math.sqrt(T) / (1 - packing)
+
+
+def mach_number(speed: ArrayLike, rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
+    """Local Mach number |U|/c, c from :func:`sound_speed`.
+
+    Parameters
+    ----------
+    speed : array_like
+        |U|, or vectors with the components along the last axis (length 3 or 2).
+    rho : array_like
+        Density, broadcastable against the speeds.
+    T, b : float
+        The closure's temperature and excluded volume.
+    """
+    u = np.asarray(speed, dtype=float)
+    r = np.asarray(rho, dtype=float)
+    if u.ndim == r.ndim + 1 and u.shape[-1] in (2, 3):
+        u = np.linalg.norm(u, axis=-1)
+    return u / sound_speed(r, T, b)
+
+
+def density_ratio(rho: ArrayLike) -> float:
+    """max(rho)/min(rho): how strongly the bed is compressed."""
+    r = np.asarray(rho, dtype=float)
+    if r.size == 0 or np.min(r) <= 0 or not np.all(np.isfinite(r)):
+        raise ParameterError("rho", float(np.min(r)) if r.size else "empty",
+                             "finite densities, all > 0")
+    return float(np.max(r) / np.min(r))

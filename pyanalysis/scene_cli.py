@@ -1,0 +1,131 @@
+"""``python -m pyanalysis scene ...``: run the paper's scenes and report on them.
+
+``scene run NAME [--test] [--np N]`` runs ``cases/NAME`` through its Allrun;
+``scene report --out DIR [--test] [NAME ...]`` measures the finished runs and
+writes, per scene, the probe figure and the mean-flow figure, and one
+``summary.json`` for all.  Provides :func:`add_parser`, the hook through
+which :mod:`pyanalysis.cli` assembles its command groups.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from pyanalysis.errors import ParameterError
+from pyanalysis.foam import CaseFailed, FoamNotBuilt
+
+__all__ = ["FIGURES", "add_parser", "write_report"]
+
+logger = logging.getLogger(__name__)
+
+#: Figure files per scene: (probe signal, mean flow).  The paper shows the
+#: probe at Gamma = 0.9 (its Fig. 2a) and the mean flow at 1.2 (Fig. 2b).
+FIGURES: dict[str, tuple[str, str]] = {
+    "bouncing": ("fig2a.png", "fig2b_bouncing.png"),
+    "convection": ("fig2a_convection.png", "fig2b.png"),
+}
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Register the ``scene`` command group and its subcommands."""
+    from pyanalysis.scenes import SCENES
+
+    scene = subparsers.add_parser(
+        "scene", help="the paper's Fig. 2 scenes: run them, report on them",
+        description="Scenes of the paper's Fig. 2: bouncing (Gamma = 0.9) and "
+                    "convection (Gamma = 1.2), in cases/.")
+    sub = scene.add_subparsers(dest="scene_command", metavar="COMMAND", required=True)
+    quick = argparse.ArgumentParser(add_help=False)
+    quick.add_argument("--test", action="store_true",
+                       help="the short -test run (16 x 16, 2 periods) in cases/NAME/test")
+
+    p = sub.add_parser("run", parents=[quick], help="run a scene from scratch through its Allrun")
+    p.add_argument("name", metavar="NAME", help="one of " + ", ".join(SCENES))
+    p.add_argument("--np", type=int, default=1, dest="processes", help="MPI ranks (default 1)")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("report", parents=[quick],
+                       help="figures and summary.json of finished scene runs")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("names", metavar="NAME", nargs="*",
+                   help="scenes to report (default: all, " + ", ".join(SCENES) + ")")
+    p.set_defaults(func=_cmd_report)
+
+
+def _jsonable(obj: Any) -> Any:
+    # Strict JSON has no NaN: a value that could not be measured becomes null.
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write_report(out: Path, names: list[str], test: bool = False) -> dict[str, Any]:
+    """Measure each scene's run, write its two figures and ``out/summary.json``.
+
+    Returns
+    -------
+    dict
+        The summary, by scene name.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown scene, or one that has not been run.
+    """
+    from pyanalysis.scene_plots import plot_mean_flow, plot_probe
+    from pyanalysis.scenes import measure_scene, scene_dir
+
+    run_dirs = {name: scene_dir(name) / "test" if test else scene_dir(name) for name in names}
+    for name, run_dir in run_dirs.items():
+        if not (run_dir / "postProcessing").is_dir():
+            command = f"python -m pyanalysis scene run {name}" + (" --test" if test else "")
+            raise ParameterError("NAME", name, "a scene that has been run", f"run '{command}' first")
+    out.mkdir(parents=True, exist_ok=True)
+    summary: dict[str, Any] = {}
+    for name, run_dir in run_dirs.items():
+        measures = measure_scene(run_dir, name)
+        probe_png, flow_png = FIGURES[name]
+        plot_probe(out / probe_png, measures)
+        plot_mean_flow(out / flow_png, measures)
+        summary[name] = measures.summary | {"figures": [probe_png, flow_png]}
+    (out / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2, allow_nan=False)
+                                      + "\n")
+    return summary
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from pyanalysis.scenes import run_scene
+
+    try:
+        run_dir = run_scene(args.name, test=args.test, processes=args.processes,
+                            progress=sys.stderr.isatty())
+    except (CaseFailed, FoamNotBuilt) as exc:
+        print(f"pyanalysis: {exc}", file=sys.stderr)
+        return 1
+    print(run_dir)
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from pyanalysis.scenes import SCENES
+
+    summary = write_report(args.out, args.names or list(SCENES), test=args.test)
+    for name, s in summary.items():
+        probe, flow = s["probe"], s["mean_flow"]
+        print(f"{name}: Gamma = {s['Gamma']:g}, probe omega/omega_d = "
+              f"{probe['omega_over_drive']:.4f}, amplitude {probe['amplitude']:.3g}; "
+              f"A = {flow['A']:.3g}, {flow['rolls']} roll(s); Mach max "
+              f"{s['mach']['max']:.2f}; rho max/min {s['density_ratio']['max']:.1f}; "
+              f"mass drift {s['mass']['relative_drift']:.1e}")
+    print(f"wrote {args.out}/summary.json and the figures")
+    return 0

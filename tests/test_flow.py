@@ -1,0 +1,223 @@
+"""pyanalysis.flow against analytic signals and fields."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pyanalysis.errors import ParameterError
+from pyanalysis.flow import (
+    circulation_amplitude,
+    density_ratio,
+    dominant_tone,
+    mach_number,
+    roll_count,
+    roll_wavenumber,
+    solenoidal_residual,
+    sound_speed,
+    stream_function,
+    stream_function_from_faces,
+)
+
+L, H = 10.0, 8.0
+
+
+def _uneven_times(periods: float, rng: np.random.Generator) -> np.ndarray:
+    # An adaptive time step: spacings vary by a factor of three.
+    steps = rng.uniform(0.02, 0.06, size=int(periods * 2 * math.pi / 0.02))
+    return np.cumsum(steps)
+
+
+def _centres(n: int, length: float) -> np.ndarray:
+    return (np.arange(n) + 0.5) * length / n
+
+
+def _box(nx: int, nz: int) -> tuple[np.ndarray, np.ndarray]:
+    x, z = np.meshgrid(_centres(nx, L), _centres(nz, H))
+    return x, z
+
+
+def _flux_of(dpsi_dz: np.ndarray, dpsi_dx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return dpsi_dz, -dpsi_dx
+
+
+# --- dominant_tone --------------------------------------------------------
+
+@pytest.mark.parametrize("omega", [1.0, 1.013, 0.5, 2.0])
+def test_tone_frequency_amplitude_phase_of_a_sine(omega: float) -> None:
+    rng = np.random.default_rng(1)
+    t = _uneven_times(30, rng)
+    phase = 0.7
+    y = 0.3 + 2.5 * np.sin(omega * t + phase)
+    tone = dominant_tone(t, y)
+    assert tone.omega == pytest.approx(omega, rel=1e-6)
+    assert tone.amplitude == pytest.approx(2.5, rel=1e-6)
+    assert tone.mean == pytest.approx(0.3, abs=1e-6)
+    assert tone.sine_fraction == pytest.approx(1.0, rel=1e-3)
+    if omega == 1.0:
+        assert tone.phase == pytest.approx(phase, abs=1e-6)
+
+
+def test_tone_resolves_one_percent_of_the_drive_under_noise() -> None:
+    # A bin of a 20-period record is 5% of the drive; the fit must do far better.
+    rng = np.random.default_rng(2)
+    t = _uneven_times(20, rng)
+    for omega in (0.99, 1.0, 1.01):
+        y = np.sin(omega * t) + 0.2 * rng.standard_normal(t.size)
+        assert abs(dominant_tone(t, y).omega - omega) < 1e-3
+
+
+def test_tone_of_a_square_wave_is_its_fundamental() -> None:
+    rng = np.random.default_rng(3)
+    t = _uneven_times(40, rng)
+    y = np.sign(np.sin(t))
+    tone = dominant_tone(t, y)
+    assert tone.omega == pytest.approx(1.0, rel=1e-3)
+    assert tone.amplitude == pytest.approx(4 / math.pi, rel=1e-2)
+    assert tone.sine_fraction == pytest.approx(8 / math.pi**2, rel=1e-2)
+    assert tone.phase == pytest.approx(0.0, abs=1e-2)
+
+
+def test_tone_ignores_the_spin_up() -> None:
+    t = np.linspace(0, 60 * math.pi, 6000)
+    y = np.where(t < 20 * math.pi, 10 * np.sin(0.3 * t), np.cos(t))
+    tone = dominant_tone(t, y, t_start=20 * math.pi)
+    assert tone.omega == pytest.approx(1.0, rel=1e-4)
+    assert tone.phase == pytest.approx(math.pi / 2, abs=1e-3)
+
+
+@pytest.mark.parametrize("t, y, t_start, name", [
+    (np.linspace(0, 10, 100), np.ones(100), 0.0, "signal"),
+    (np.linspace(0, 100, 100), np.sin(np.linspace(0, 100, 100)), 99.0, "t_start"),
+    (np.linspace(0, 100, 100), np.sin(np.linspace(0, 100, 50)), 0.0, "signal"),
+    (np.linspace(0, 100, 100), np.sin(np.linspace(0, 100, 100)), math.nan, "t_start"),
+])
+def test_tone_rejects_bad_input(t: np.ndarray, y: np.ndarray, t_start: float, name: str) -> None:
+    with pytest.raises(ParameterError) as err:
+        dominant_tone(t, y, t_start)
+    assert err.value.name == name
+
+
+# --- stream function and rolls ---------------------------------------------
+
+@pytest.mark.parametrize("m, rolls", [(1, 1), (2, 2), (3, 3)])
+def test_stream_function_of_m_rolls(m: int, rolls: int) -> None:
+    x, z = _box(64, 48)
+    kx, kz = m * math.pi / L, math.pi / H
+    psi_exact = np.sin(kx * x) * np.sin(kz * z)
+    fx, fz = _flux_of(kz * np.sin(kx * x) * np.cos(kz * z), kx * np.cos(kx * x) * np.sin(kz * z))
+    psi = stream_function(fx, fz, L, H)
+    assert np.max(np.abs(psi - psi_exact)) < 2e-3 * m**2
+    assert circulation_amplitude(psi) == pytest.approx(np.max(np.abs(psi_exact)), rel=2e-3 * m**2)
+    assert roll_count(psi) == rolls
+    assert roll_wavenumber(roll_count(psi), L) == pytest.approx(kx)
+    assert solenoidal_residual(fx, fz, psi, L, H) < 1e-2
+
+
+def test_stream_function_converges_at_second_order() -> None:
+    errors = []
+    for n in (16, 32, 64):
+        x, z = _box(n, n)
+        kx, kz = math.pi / L, math.pi / H
+        fx, fz = _flux_of(kz * np.sin(kx * x) * np.cos(kz * z), kx * np.cos(kx * x) * np.sin(kz * z))
+        errors.append(np.max(np.abs(stream_function(fx, fz, L, H) - np.sin(kx * x) * np.sin(kz * z))))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 1.8)
+
+
+def test_stream_function_discards_a_divergent_part() -> None:
+    # A gradient with no flux through the walls adds divergence but no curl.
+    x, z = _box(64, 64)
+    kx, kz = math.pi / L, math.pi / H
+    fx, fz = _flux_of(kz * np.sin(kx * x) * np.cos(kz * z), kx * np.cos(kx * x) * np.sin(kz * z))
+    grad_x = -kx * np.sin(kx * x) * np.cos(kz * z)
+    grad_z = -kz * np.cos(kx * x) * np.sin(kz * z)
+    clean = stream_function(fx, fz, L, H)
+    mixed = stream_function(fx + 0.5 * grad_x, fz + 0.5 * grad_z, L, H)
+    assert np.max(np.abs(mixed - clean)) < 2e-3
+    assert solenoidal_residual(fx + 0.5 * grad_x, fz + 0.5 * grad_z, mixed, L, H) > 0.2
+
+
+def test_sign_convention_of_the_stream_function() -> None:
+    # Flux in +x along the bottom half, -x along the top: a counter-clockwise roll.
+    x, z = _box(32, 32)
+    kx, kz = math.pi / L, math.pi / H
+    fx, fz = _flux_of(kz * np.sin(kx * x) * np.cos(kz * z), kx * np.cos(kx * x) * np.sin(kz * z))
+    assert stream_function(fx, fz, L, H).max() > 0.99
+
+
+def test_roll_count_ignores_noise_about_a_node() -> None:
+    x, z = _box(64, 32)
+    psi = np.sin(2 * math.pi * x / L) * np.sin(math.pi * z / H)
+    noisy = psi + 1e-3 * np.random.default_rng(4).standard_normal(psi.shape)
+    assert roll_count(noisy) == 2
+    assert roll_count(np.zeros_like(psi)) == 0
+
+
+def test_stream_function_rejects_bad_input() -> None:
+    good = np.zeros((8, 8))
+    with pytest.raises(ParameterError, match="flux_z"):
+        stream_function(good, np.zeros((8, 9)), L, H)
+    with pytest.raises(ParameterError, match="flux_x"):
+        stream_function(np.full((8, 8), np.nan), good, L, H)
+    with pytest.raises(ParameterError, match="L"):
+        stream_function(good, good, -1.0, H)
+    with pytest.raises(ParameterError, match="threshold"):
+        roll_count(good + 1, threshold=1.5)
+
+
+# --- Mach number and density ---------------------------------------------
+
+def test_sound_speed_of_the_closure() -> None:
+    # c^2 = dP/drho for P = T rho/(1 - b rho), by a centred difference.
+    T, b, rho = 10.0, 0.5, np.array([0.1, 0.8, 1.5])
+    h = 1e-6
+    pressure = lambda r: T * r / (1 - b * r)  # noqa: E731
+    dp = (pressure(rho + h) - pressure(rho - h)) / (2 * h)
+    assert np.allclose(sound_speed(rho, T, b) ** 2, dp, rtol=1e-8)
+    assert np.allclose(sound_speed(rho, T), math.sqrt(T))
+
+
+def test_mach_number_of_vectors_and_speeds() -> None:
+    u = np.array([[3.0, 0.0, 4.0], [0.0, 0.0, 0.0]])
+    rho = np.array([1.0, 2.0])
+    assert np.allclose(mach_number(u, rho, T=25.0), [1.0, 0.0])
+    assert np.allclose(mach_number(np.array([5.0, 5.0]), rho, T=25.0, b=0.25), [0.75, 0.5])
+
+
+def test_closure_rejects_packed_or_empty_states() -> None:
+    with pytest.raises(ParameterError, match="rho"):
+        sound_speed(np.array([1.0, 2.0]), 10.0, b=0.5)
+    with pytest.raises(ParameterError, match="T"):
+        sound_speed(1.0, 0.0)
+    with pytest.raises(ParameterError, match="rho"):
+        density_ratio(np.array([1.0, 0.0]))
+
+
+def test_density_ratio() -> None:
+    assert density_ratio(np.array([[0.5, 2.0], [20.0, 1.0]])) == pytest.approx(40.0)
+
+
+def test_stream_function_from_faces_is_exact() -> None:
+    # The flux through each x-face is the difference of psi between its corners.
+    nx, nz, depth = 20, 12, 0.5
+    xc, zc = np.meshgrid(np.linspace(0, L, nx + 1), np.linspace(0, H, nz + 1))
+    psi_exact = np.sin(2 * math.pi * xc / L) * np.sin(math.pi * zc / H)
+    faces = depth * np.diff(psi_exact, axis=0)
+    psi = stream_function_from_faces(faces, depth)
+    assert np.allclose(psi, psi_exact, atol=1e-14)
+    assert roll_count(psi) == 2
+
+
+def test_stream_function_from_faces_agrees_with_the_cell_centred_one() -> None:
+    nx, nz = 64, 48
+    kx, kz = math.pi / L, math.pi / H
+    xc, zc = np.meshgrid(np.linspace(0, L, nx + 1), np.linspace(0, H, nz + 1))
+    corners = np.sin(kx * xc) * np.sin(kz * zc)
+    x, z = _box(nx, nz)
+    fx, fz = _flux_of(kz * np.sin(kx * x) * np.cos(kz * z), kx * np.cos(kx * x) * np.sin(kz * z))
+    from_faces = stream_function_from_faces(np.diff(corners, axis=0), 1.0)
+    assert circulation_amplitude(from_faces) == pytest.approx(
+        circulation_amplitude(stream_function(fx, fz, L, H)), rel=2e-3)
