@@ -153,18 +153,27 @@ Foam::dimensionedVector Foam::vibratedBed::bodyForce()
     {
         // A completely inelastic block: it leaves the plate when the box
         // frame pulls it upwards and rests from the moment its gap closes.
+        // While the bed rests the plate holds it: its acceleration is zero.
+        const scalar dt = runTime.deltaTValue();
+        scalar aOld = drive_->value(runTime.value() - dt) - g_.value();
         if (resting_ && a > 0)
         {
             resting_ = false;
+            aOld = 0;
+            Info<< "Plate contact: the bed leaves the plate at t = "
+                << runTime.value() << endl;
         }
         if (!resting_)
         {
-            const scalar dt = runTime.deltaTValue();
-            gapRate_ += a*dt;
-            gap_ += gapRate_*dt;
+            // Trapezoidal steps: exact while the acceleration is linear in t
+            const scalar gapRateOld = gapRate_;
+            gapRate_ += 0.5*(aOld + a)*dt;
+            gap_ += 0.5*(gapRateOld + gapRate_)*dt;
 
             if (gap_ <= 0)
             {
+                Info<< "Plate contact: the bed lands at t = "
+                    << runTime.value() << endl;
                 resting_ = true;
                 gap_ = 0;
                 gapRate_ = 0;
