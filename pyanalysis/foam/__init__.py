@@ -4,7 +4,7 @@ Everything here needs ``./Allwmake`` to have built the solver, except
 :func:`make_case` and the readers, which need only the files.
 """
 
-from pyanalysis.foam.case import SIDE_WALLS, CaseFailed, check_parameters, make_case, read_parameters, run_case
+from pyanalysis.foam.case import BOXES, SIDE_WALLS, CaseFailed, check_parameters, make_case, read_parameters, run_case
 from pyanalysis.foam.environment import FoamNotBuilt, solver_available
 from pyanalysis.foam.fields import write_internal_field
 from pyanalysis.foam.read import (
@@ -18,6 +18,7 @@ from pyanalysis.foam.read import (
 )
 
 __all__ = [
+    "BOXES",
     "SIDE_WALLS",
     "CaseFailed",
     "FoamNotBuilt",

@@ -32,6 +32,7 @@ from pyanalysis.foam.environment import TEMPLATE_DIR, environ_with_foam, require
 
 __all__ = [
     "SIDE_WALLS",
+    "BOXES",
     "CaseFailed",
     "check_parameters",
     "read_parameters",
@@ -42,6 +43,7 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 SIDE_WALLS = ("noSlip", "slip", "cyclic")
+BOXES = ("twoD", "threeD")
 
 
 def _nonnegative(name: str, value: Any) -> float:
@@ -72,6 +74,9 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "nx": lambda name, value: check_integer(name, value, 1),
     "nz": lambda name, value: check_integer(name, value, 1),
     "sideWalls": lambda name, value: check_choice(name, value, SIDE_WALLS),
+    "box": lambda name, value: check_choice(name, value, BOXES),
+    "W": check_positive,
+    "ny": lambda name, value: check_integer(name, value, 1),
     "periods": check_positive,
     "averageFrom": _nonnegative,
     "writeEvery": check_positive,

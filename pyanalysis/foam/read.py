@@ -10,7 +10,7 @@ Two routes, chosen by the precision that the use needs:
   plots and for anything that tolerates 1e-7 relative.
 
 The template's mesh is one blockMesh hex block, so its cells are numbered
-x fastest, then z; :func:`box_field` uses that to return (nz, nx) arrays.
+x fastest, then y, then z; :func:`box_field` uses that to return (nz, nx) arrays.
 """
 
 from __future__ import annotations
@@ -163,11 +163,15 @@ def _cell_count(case: Path) -> int:
     return int(match.group(1))
 
 
-def box_field(values: NDArray[np.float64], nx: int, nz: int) -> NDArray[np.float64]:
-    """Reshape a cell field of the template's box mesh to ``(nz, nx[, 3])``."""
-    if values.shape[0] != nx * nz:
-        raise ValueError(f"field has {values.shape[0]} cells, box has {nx} x {nz}")
-    return values.reshape((nz, nx) + values.shape[1:])
+def box_field(values: NDArray[np.float64], nx: int, nz: int, ny: int = 1) -> NDArray[np.float64]:
+    """Reshape a cell field of the template's box mesh to ``(nz, nx[, 3])``.
+
+    A 3D box (``ny > 1``) gives ``(nz, ny, nx[, 3])``.
+    """
+    if values.shape[0] != nx * ny * nz:
+        raise ValueError(f"field has {values.shape[0]} cells, box has {nx} x {ny} x {nz}")
+    shape = (nz, nx) if ny == 1 else (nz, ny, nx)
+    return values.reshape(shape + values.shape[1:])
 
 
 def read_cells(case: str | Path, time: float | None = None,
