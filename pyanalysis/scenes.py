@@ -299,7 +299,7 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
     Parameters
     ----------
     run_dir : path
-        The run's folder (the scene, or its ``test`` folder).
+        The run's folder (the scene, or its ``test`` folder): a 2D box.
     name : str, optional
         The scene's name for the summary; the folder's by default.
 
@@ -317,6 +317,7 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
     """
     run_dir = Path(run_dir)
     params = read_parameters(run_dir)
+    check_choice("box", str(params.get("box", "twoD")), ("twoD",))
     omega, g = float(params["omega"]), float(params["g"])
     period = 2 * math.pi / omega
     nx, nz = int(params["nx"]), int(params["nz"])
