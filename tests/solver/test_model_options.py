@@ -69,3 +69,18 @@ def test_physical_units_give_the_same_dimensionless_flow(tmp_path: Path) -> None
     velocity_unit = g / omega
     scale = np.abs(a.values).max()
     assert np.abs(b.values / velocity_unit - a.values).max() < 1e-5 * scale
+
+
+def test_drive_is_any_function1(tmp_path: Path) -> None:
+    """A table drive that cancels gravity leaves a uniform bed exactly at rest."""
+    case = make_case(tmp_path / "case", Gamma=1.2, **SMALL)
+    path = case / "constant" / "granularProperties"
+    text, count = re.subn(r"^drive\s*\{.*?^\}", "drive table ((0 1) (100 1));", path.read_text(),
+                          flags=re.M | re.S)
+    assert count == 1
+    path.write_text(text)
+    run_case(case)
+    assert "Gamma = 1," in (case / "log.vibratedBedFoam").read_text()
+    last = list_times(case)[-1]
+    assert np.abs(read_field(case, last, "U")).max() < 1e-12
+    assert np.abs(read_field(case, last, "rho") - 1).max() < 1e-12
