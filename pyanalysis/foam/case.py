@@ -33,6 +33,9 @@ from pyanalysis.foam.environment import TEMPLATE_DIR, environ_with_foam, require
 __all__ = [
     "SIDE_WALLS",
     "BOXES",
+    "CONVECTION_SCHEMES",
+    "FACE_DENSITY_SCHEMES",
+    "FORMULATIONS",
     "CaseFailed",
     "check_parameters",
     "read_parameters",
@@ -44,6 +47,12 @@ logger = logging.getLogger(__name__)
 
 SIDE_WALLS = ("noSlip", "slip", "cyclic")
 BOXES = ("twoD", "threeD")
+#: Schemes for div(phi,U) and for the transonic face density div(phid,p):
+#: the files of the template's system/convection and system/faceDensity.
+CONVECTION_SCHEMES = ("upwind", "linearUpwind", "linear")
+FACE_DENSITY_SCHEMES = ("limitedLinear", "upwind", "linear")
+#: Pressure equations: the template's system/formulation files.
+FORMULATIONS = ("transonic", "subsonic")
 
 
 def _nonnegative(name: str, value: Any) -> float:
@@ -83,6 +92,10 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "samplesPerPeriod": check_positive,
     "maxCo": check_positive,
     "maxAcousticCo": check_positive,
+    "convectionScheme": lambda name, value: check_choice(name, value, CONVECTION_SCHEMES),
+    "faceDensityScheme": lambda name, value: check_choice(name, value, FACE_DENSITY_SCHEMES),
+    "formulation": lambda name, value: check_choice(name, value, FORMULATIONS),
+    "nCorrectors": lambda name, value: check_integer(name, value, 1),
     "g": check_positive,
     "omega": check_positive,
 }
