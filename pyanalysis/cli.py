@@ -23,7 +23,11 @@ __all__ = ["COMMAND_GROUPS", "build_parser", "main"]
 logger = logging.getLogger(__name__)
 
 #: Modules that contribute a command group; append a module path to add one.
-COMMAND_GROUPS: list[str] = ["pyanalysis.theory.cli", "pyanalysis.scene_cli"]
+COMMAND_GROUPS: list[str] = [
+    "pyanalysis.theory.cli",
+    "pyanalysis.scene_cli",
+    "pyanalysis.study_cli",
+]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,7 +1,8 @@
 """``python -m pyanalysis scene ...``: run the paper's scenes and report on them.
 
-``scene run NAME [--test] [--np N]`` runs ``cases/NAME`` through its Allrun;
-``scene report --out DIR [--test] [NAME ...]`` measures the finished runs and
+``scene run NAME [--test | --preset P] [--np N]`` runs ``cases/NAME`` through
+its Allrun, or with a preset's numerics in ``cases/NAME/P``;
+``scene report --out DIR [--test | --preset P] [NAME ...]`` measures the finished runs and
 writes, per scene, the probe figure and the mean-flow figure, and one
 ``summary.json`` for all.  Provides :func:`add_parser`, the hook through
 which :mod:`pyanalysis.cli` assembles its command groups.
@@ -34,6 +35,7 @@ FIGURES: dict[str, tuple[str, str]] = {
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Register the ``scene`` command group and its subcommands."""
+    from pyanalysis.presets import PRESETS
     from pyanalysis.scenes import SCENES
 
     scene = subparsers.add_parser(
@@ -44,6 +46,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     quick = argparse.ArgumentParser(add_help=False)
     quick.add_argument("--test", action="store_true",
                        help="the short -test run (16 x 16, 2 periods) in cases/NAME/test")
+    quick.add_argument("--preset", choices=tuple(PRESETS),
+                       help="the scene with a preset's numerics (mesh, Courant limits, "
+                            "schemes), in cases/NAME/PRESET")
 
     p = sub.add_parser("run", parents=[quick], help="run a scene from scratch through its Allrun")
     p.add_argument("name", metavar="NAME", help="one of " + ", ".join(SCENES))
@@ -69,8 +74,12 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
-def write_report(out: Path, names: list[str], test: bool = False) -> dict[str, Any]:
+def write_report(out: Path, names: list[str], test: bool = False,
+                 preset: str | None = None) -> dict[str, Any]:
     """Measure each scene's run, write its two figures and ``out/summary.json``.
+
+    ``test`` reports the ``-test`` runs, ``preset`` the runs with that
+    preset's numerics (``scene run --preset``).
 
     Returns
     -------
@@ -85,10 +94,12 @@ def write_report(out: Path, names: list[str], test: bool = False) -> dict[str, A
     from pyanalysis.scene_plots import plot_mean_flow, plot_probe
     from pyanalysis.scenes import measure_scene, scene_dir
 
-    run_dirs = {name: scene_dir(name) / "test" if test else scene_dir(name) for name in names}
+    sub = "test" if test else preset
+    run_dirs = {name: scene_dir(name) / sub if sub else scene_dir(name) for name in names}
     for name, run_dir in run_dirs.items():
         if not (run_dir / "postProcessing").is_dir():
-            command = f"python -m pyanalysis scene run {name}" + (" --test" if test else "")
+            command = (f"python -m pyanalysis scene run {name}" + (" --test" if test else "")
+                       + (f" --preset {preset}" if preset else ""))
             raise ParameterError("NAME", name, "a scene that has been run", f"run '{command}' first")
     out.mkdir(parents=True, exist_ok=True)
     summary: dict[str, Any] = {}
@@ -104,11 +115,17 @@ def write_report(out: Path, names: list[str], test: bool = False) -> dict[str, A
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from pyanalysis.presets import run_preset_scene
     from pyanalysis.scenes import run_scene
 
+    if args.test and args.preset:
+        raise ParameterError("--preset", args.preset, "either --test or --preset, not both")
     try:
-        run_dir = run_scene(args.name, test=args.test, processes=args.processes,
-                            progress=sys.stderr.isatty())
+        if args.preset:
+            run_dir = run_preset_scene(args.name, args.preset, processes=args.processes)
+        else:
+            run_dir = run_scene(args.name, test=args.test, processes=args.processes,
+                                progress=sys.stderr.isatty())
     except (CaseFailed, FoamNotBuilt) as exc:
         print(f"pyanalysis: {exc}", file=sys.stderr)
         return 1
@@ -119,7 +136,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from pyanalysis.scenes import SCENES
 
-    summary = write_report(args.out, args.names or list(SCENES), test=args.test)
+    if args.test and args.preset:
+        raise ParameterError("--preset", args.preset, "either --test or --preset, not both")
+    summary = write_report(args.out, args.names or list(SCENES), test=args.test,
+                           preset=args.preset)
     for name, s in summary.items():
         probe, flow = s["probe"], s["mean_flow"]
         print(f"{name}: Gamma = {s['Gamma']:g}, probe omega/omega_d = "

@@ -1,0 +1,71 @@
+"""``python -m pyanalysis study``: the speed-accuracy study of the solver's numerics.
+
+``study run --out DIR`` runs the study's cases (resuming those already done)
+and writes ``study.md``, ``study.json`` and ``pareto.png``; ``--finest 256``
+extends the mesh series, ``--scenes`` and ``--periods`` size it.  Provides
+:func:`add_parser`, the hook through which :mod:`pyanalysis.cli` assembles
+its command groups.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from pyanalysis.foam import FoamNotBuilt
+
+__all__ = ["add_parser"]
+
+logger = logging.getLogger(__name__)
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Register the ``study`` command group and its subcommands."""
+    study = subparsers.add_parser(
+        "study", help="speed against accuracy: meshes, Courant limits, schemes, correctors",
+        description="Short runs of the paper's scenes that differ only in their numerics; "
+                    "errors against the Richardson-extrapolated mesh limit, cost, Pareto front.")
+    sub = study.add_subparsers(dest="study_command", metavar="COMMAND", required=True)
+    p = sub.add_parser("run", help="run the study (resumes) and write its table and plot")
+    p.add_argument("--out", type=Path, default=Path("runs/study"), help="study folder")
+    p.add_argument("--scenes", nargs="+", default=["convection", "bouncing"],
+                   help="scenes (default: convection bouncing)")
+    p.add_argument("--coarsest", type=int, default=16, help="coarsest mesh per side (default 16)")
+    p.add_argument("--finest", type=int, default=128, help="finest mesh per side (default 128)")
+    p.add_argument("--middle", type=int, default=64,
+                   help="mesh on which the other choices vary (default 64)")
+    p.add_argument("--periods", type=float, default=4.0, help="periods per run (default 4)")
+    p.add_argument("--spin-up", type=float, default=2.0, dest="spin_up",
+                   help="periods before the measured window (default 2)")
+    p.set_defaults(func=_cmd_run)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from pyanalysis.errors import ParameterError, check_integer
+    from pyanalysis.study import analyse_study, provenance, run_study, study_plan, write_study
+
+    coarsest = check_integer("coarsest", args.coarsest, 2)
+    finest = check_integer("finest", args.finest, 2)
+    meshes = [coarsest]
+    while meshes[-1] < finest:
+        meshes.append(2 * meshes[-1])
+    if meshes[-1] != finest:
+        raise ParameterError("finest", finest, f"coarsest times a power of 2 ({coarsest}, "
+                             f"{2 * coarsest}, {4 * coarsest}, ...)")
+    plan = study_plan(tuple(args.scenes), tuple(meshes), args.middle)
+    try:
+        results = run_study(args.out, plan, periods=args.periods, spin_up=args.spin_up,
+                            progress=sys.stderr.isatty())
+    except FoamNotBuilt as exc:
+        print(f"pyanalysis: {exc}", file=sys.stderr)
+        return 1
+    analysis = analyse_study(results)
+    meta = provenance() | {"periods": args.periods, "spin_up": args.spin_up}
+    for path in write_study(args.out, analysis, meta):
+        print(path)
+    failed = sum("failed" in r for r in results)
+    print(f"{len(results)} runs, {failed} failed; Pareto front: "
+          + "; ".join(f"{s}: {', '.join(a['pareto'])}" for s, a in analysis.items()))
+    return 0

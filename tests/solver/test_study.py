@@ -1,0 +1,56 @@
+"""A tiny speed-accuracy study end to end: runs, errors, order, Pareto front, files, resume."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from pyanalysis.study import analyse_study, run_study, study_plan, write_study
+
+META = {"periods": 3, "spin_up": 1, "date": "today", "machine": "test", "commit": "test"}
+
+
+def test_tiny_study(tmp_path: Path) -> None:
+    plan = study_plan(("convection",), meshes=(8, 16, 32), middle=8, presets=False)
+    results = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
+    assert len(results) == len(plan)
+    # On 8 x 8 the two largest Courant limits leave too few steps to fit the
+    # probe's tone: recorded as failures, the rest analysed without them.
+    failed = {r["label"]: r["failed"] for r in results if "failed" in r}
+    assert set(failed) == {"Co 2 acoustic 8", "Co 4 acoustic 16"}
+    assert all(reason.startswith("not measurable") for reason in failed.values())
+    analysis = analyse_study(results)["convection"]
+
+    mesh = [r for r in analysis["runs"] if r["group"] == "mesh"]
+    assert [r["cells"] for r in mesh] == [64, 256, 1024]
+    # Refinement brings the probe's amplitude towards the reference.
+    errors = [r["errors"]["probe_amplitude"] for r in mesh]
+    assert errors[0] > errors[1] > errors[2]
+    for r in analysis["runs"]:
+        if "failed" in r:
+            continue
+        assert r["mass_deviation"] < 1e-10
+        assert r["cell_steps_per_cpu_s"] > 0
+    # A smaller Courant limit takes more steps on the same mesh.
+    courant = {r["label"]: r["steps"] for r in analysis["runs"]
+               if r["group"] == "Courant" and "failed" not in r}
+    assert courant["Co 0.2 acoustic 0.8"] > courant["Co 1 acoustic 4"]
+
+    # No run off the front is both cheaper and more accurate than one on it.
+    front = [r for r in analysis["runs"] if r["name"] in analysis["pareto"]]
+    for f in front:
+        assert not any(r["cpu_s"] < f["cpu_s"] and r["error"] < f["error"]
+                       for r in analysis["runs"] if "failed" not in r)
+
+    files = write_study(tmp_path, {"convection": analysis}, META)
+    table = json.loads(files[1].read_text())
+    assert math.isfinite(table["scenes"]["convection"]["reference"]["probe_amplitude"]["value"])
+    assert files[2].read_bytes()[:4] == b"\x89PNG"
+    assert "| mesh | 32x32 | 1024 |" in files[0].read_text()
+
+    # Resuming reruns nothing: the run folders are left as they were.
+    stamps = {p: p.stat().st_mtime_ns for p in tmp_path.glob("convection/*/study_run.json")}
+    again = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    assert [r.get("probe_amplitude") for r in again] == [r.get("probe_amplitude") for r in results]
