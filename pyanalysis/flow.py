@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
 from pyanalysis.errors import ParameterError, check_finite, check_integer, check_positive
+from pyanalysis.theory.continuum import sound_speed
 
 __all__ = [
     "Tone",
@@ -33,7 +34,6 @@ __all__ = [
     "circulation_amplitude",
     "roll_count",
     "roll_wavenumber",
-    "sound_speed",
     "mach_number",
     "density_ratio",
 ]
@@ -332,29 +332,8 @@ def roll_wavenumber(rolls: int, L: float) -> float:
     return math.pi * check_integer("rolls", rolls, 1) / check_positive("L", L)
 
 
-def sound_speed(rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
-    """Sound speed of the closure P = T rho/(1 - b rho): c = sqrt(T)/(1 - b rho).
-
-    Raises
-    ------
-    ParameterError
-        If ``T <= 0``, ``b < 0`` or ``b rho >= 1`` anywhere (the pressure
-        diverges there).
-    """
-    T = check_positive("T", T)
-    b = check_finite("b", b)
-    if b < 0:
-        raise ParameterError("b", b, "0 <= b < inf")
-    r = np.asarray(rho, dtype=float)
-    packing = b * r
-    if np.any(packing >= 1) or np.any(r <= 0):
-        raise ParameterError("rho", float(np.max(r)) if np.any(packing >= 1) else float(np.min(r)),
-                             f"0 < rho < 1/b = {1 / b:.6g}" if b > 0 else "rho > 0")
-    return math.sqrt(T) / (1 - packing)
-
-
 def mach_number(speed: ArrayLike, rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
-    """Local Mach number |U|/c, c from :func:`sound_speed`.
+    """Local Mach number |U|/c, c from :func:`pyanalysis.theory.continuum.sound_speed`.
 
     Parameters
     ----------

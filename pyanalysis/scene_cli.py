@@ -11,15 +11,14 @@ which :mod:`pyanalysis.cli` assembles its command groups.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
-import math
 import sys
 from pathlib import Path
 from typing import Any
 
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import CaseFailed, FoamNotBuilt
+from pyanalysis.jsonout import write as write_json
 
 __all__ = ["FIGURES", "add_parser", "write_report"]
 
@@ -63,17 +62,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.set_defaults(func=_cmd_report)
 
 
-def _jsonable(obj: Any) -> Any:
-    # Strict JSON has no NaN: a value that could not be measured becomes null.
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def write_report(out: Path, names: list[str], test: bool = False,
                  preset: str | None = None) -> dict[str, Any]:
     """Measure each scene's run, write its two figures and ``out/summary.json``.
@@ -109,8 +97,7 @@ def write_report(out: Path, names: list[str], test: bool = False,
         plot_probe(out / probe_png, measures)
         plot_mean_flow(out / flow_png, measures)
         summary[name] = measures.summary | {"figures": [probe_png, flow_png]}
-    (out / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2, allow_nan=False)
-                                      + "\n")
+    write_json(out / "summary.json", summary)
     return summary
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
+from pyanalysis.theory.continuum import sound_speed
 from pyanalysis.flow import (
     circulation_amplitude,
     density_ratio,
@@ -16,7 +17,6 @@ from pyanalysis.flow import (
     roll_count,
     roll_wavenumber,
     solenoidal_residual,
-    sound_speed,
     stream_function,
     stream_function_from_faces,
 )

@@ -9,9 +9,7 @@ command groups.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
-import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -19,6 +17,8 @@ from typing import Any
 import numpy as np
 
 from pyanalysis.errors import ParameterError, check_integer, check_nonnegative
+from pyanalysis.jsonout import dumps
+from pyanalysis.jsonout import write as write_json
 from pyanalysis.theory.bounce import bounce
 from pyanalysis.theory.onset import METHODS, OnsetResult, onset, onset_over_modes
 from pyanalysis.theory.stability import ModelParameters, sigma_eff
@@ -86,21 +86,6 @@ def _params(args: argparse.Namespace) -> ModelParameters:
     return ModelParameters(R=args.R, T=args.T, L=args.L, chi=args.chi, m=args.m)
 
 
-def _jsonable(obj: Any) -> Any:
-    # Strict JSON has no NaN or Infinity; a missing value becomes null.
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    return obj
-
-
-def _dump(obj: Any) -> str:
-    return json.dumps(_jsonable(obj), indent=2, allow_nan=False)
-
-
 def _methods(text: str) -> tuple[str, ...]:
     names = tuple(x.strip() for x in text.split(",") if x.strip())
     for name in names:
@@ -114,7 +99,7 @@ def _cmd_bounce(args: argparse.Namespace) -> int:
     out = {"gamma": b.gamma, "t0": b.t0, "t1": b.t1, "tau0": b.tau0,
            "landing_velocity": b.landing_velocity}
     if args.json:
-        print(_dump(out))
+        print(dumps(out))
     else:
         for key, value in out.items():
             print(f"{key:17s} {value:.12g}")
@@ -138,7 +123,7 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     if modes:
         out["modes"] = [_onset_dict(r) for r in modes]
     if args.json:
-        print(_dump(out))
+        print(dumps(out))
     else:
         for r in modes:
             print(r.message)
@@ -156,7 +141,7 @@ def _cmd_sigma(args: argparse.Namespace) -> int:
     q = np.linspace(q_min, q_max, n)
     s = sigma_eff(q, args.gamma, params)
     if args.json:
-        print(_dump({"gamma": args.gamma, "q": q.tolist(), "sigma_eff": s.tolist()}))
+        print(dumps({"gamma": args.gamma, "q": q.tolist(), "sigma_eff": s.tolist()}))
     else:
         print(f"{'q':>12s} {'sigma_eff':>16s}")
         for qi, si in zip(q, s):
@@ -188,7 +173,7 @@ def _cmd_all(args: argparse.Namespace) -> int:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     report = reference_report(params)
-    (out / "theory.json").write_text(_dump(report) + "\n")
+    write_json(out / "theory.json", report)
     plot_fig1(out / "fig1.png", params)
     plot_stability_map(out / "stability_map.png", params, methods, progress=sys.stderr.isatty())
     onsets = report["onset"]

@@ -51,9 +51,21 @@ def pressure(rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
 
 
 def sound_speed(rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
-    """Isothermal sound speed ``sqrt(dP/drho) = sqrt(T)/(1 - b rho)``."""
+    """Isothermal sound speed ``sqrt(dP/drho) = sqrt(T)/(1 - b rho)``.
+
+    Raises
+    ------
+    ParameterError
+        If ``T <= 0``, ``b < 0``, or ``rho <= 0`` or ``b rho >= 1`` anywhere
+        (the pressure diverges there).
+    """
     T, b = _check_closure(T, b)
-    return math.sqrt(T) / (1.0 - b * np.asarray(rho, dtype=float))
+    r = np.asarray(rho, dtype=float)
+    packing = b * r
+    if np.any(packing >= 1) or np.any(r <= 0):
+        raise ParameterError("rho", float(np.max(r)) if np.any(packing >= 1) else float(np.min(r)),
+                             f"0 < rho < 1/b = {1 / b:.6g}" if b > 0 else "rho > 0")
+    return math.sqrt(T) / (1 - packing)
 
 
 def hydrostatic_density(z: ArrayLike, *, T: float, b: float, g: float, H: float,

@@ -53,6 +53,8 @@ bed.checkBounded(rho, U);
 
 // Mass-flux density, for the period-averaged mass flux of the function
 // objects: the honest measure of the mean flow in a compressible response.
+// Reconstructed from the face fluxes, which satisfy continuity, rather than
+// rho*U at the cell centres, whose mean is several per cent divergent.
 volVectorField rhoU
 (
     IOobject
@@ -63,5 +65,5 @@ volVectorField rhoU
         IOobject::NO_READ,
         IOobject::NO_WRITE
     ),
-    rho*U
+    fvc::reconstruct(phi)
 );
