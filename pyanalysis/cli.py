@@ -27,6 +27,7 @@ COMMAND_GROUPS: list[str] = [
     "pyanalysis.theory.cli",
     "pyanalysis.scene_cli",
     "pyanalysis.study_cli",
+    "pyanalysis.sweep_cli",
 ]
 
 

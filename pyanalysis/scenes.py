@@ -59,6 +59,8 @@ __all__ = [
     "SCENES",
     "MeanFlow",
     "SceneMeasures",
+    "SOLVER_LOG",
+    "latest_solver_time",
     "scene_dir",
     "run_scene",
     "measure_scene",
@@ -78,7 +80,7 @@ def scene_dir(name: str) -> Path:
     return PROJECT_DIR / "cases" / check_choice("scene", name, SCENES)
 
 
-def _latest_time(log: Path) -> float:
+def latest_solver_time(log: Path) -> float:
     """The last ``Time = t`` of a solver log, 0 before the first step."""
     try:
         with log.open("rb") as f:
@@ -141,7 +143,7 @@ def run_scene(name: str, test: bool = False, processes: int = 1,
               bar_format="{l_bar}{bar}| t = {n:.1f}/{total:.1f} [{elapsed}<{remaining}]") as bar:
         while worker.is_alive():
             worker.join(timeout=1.0)
-            now = min(_latest_time(log), end_time)
+            now = min(latest_solver_time(log), end_time)
             bar.n = round(now, 3)
             bar.refresh()
             # Without a terminal, a log line every tenth of the run instead.

@@ -4,7 +4,17 @@ Everything here needs ``./Allwmake`` to have built the solver, except
 :func:`make_case` and the readers, which need only the files.
 """
 
-from pyanalysis.foam.case import BOXES, SIDE_WALLS, CaseFailed, check_parameters, make_case, read_parameters, run_case
+from pyanalysis.foam.case import (
+    BOXES,
+    SIDE_WALLS,
+    CaseFailed,
+    allrun_command,
+    check_parameters,
+    make_case,
+    read_parameters,
+    run_case,
+    run_failure,
+)
 from pyanalysis.foam.environment import FoamNotBuilt, solver_available
 from pyanalysis.foam.fields import write_internal_field
 from pyanalysis.foam.read import (
@@ -23,6 +33,7 @@ __all__ = [
     "CaseFailed",
     "FoamNotBuilt",
     "TimeSeries",
+    "allrun_command",
     "box_field",
     "check_parameters",
     "list_times",
@@ -33,6 +44,7 @@ __all__ = [
     "read_probes",
     "read_total_mass",
     "run_case",
+    "run_failure",
     "solver_available",
     "write_internal_field",
 ]

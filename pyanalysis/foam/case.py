@@ -40,6 +40,8 @@ __all__ = [
     "check_parameters",
     "read_parameters",
     "make_case",
+    "allrun_command",
+    "run_failure",
     "run_case",
 ]
 
@@ -224,6 +226,43 @@ def _fatal_message(log: Path) -> str | None:
     return " ".join(match.group(1).split())
 
 
+def allrun_command(processes: int = 1, test: bool = False) -> list[str]:
+    """The command line that runs a case through its ``Allrun``, from the case folder."""
+    processes = check_integer("processes", processes, 1)
+    return ["./Allrun", "-np", str(processes)] + (["-test"] if test else [])
+
+
+def run_failure(case: Path, run_dir: Path, returncode: int, stderr: str) -> CaseFailed | None:
+    """What went wrong in an ``Allrun`` that has ended, or None if nothing did.
+
+    Parameters
+    ----------
+    case : Path
+        The case folder.
+    run_dir : Path
+        The folder whose ``log.*`` files the run wrote (``case`` or ``case/test``).
+    returncode : int
+        Allrun's exit status.
+    stderr : str
+        Allrun's standard error, whose last line is its message.
+
+    Returns
+    -------
+    CaseFailed or None
+        The first OpenFOAM fatal error found in the logs (newest log first),
+        else Allrun's message when its status is not 0.
+    """
+    logs = sorted(run_dir.glob("log.*"), key=lambda p: p.stat().st_mtime)
+    for log in reversed(logs):
+        reason = _fatal_message(log)
+        if reason is not None:
+            return CaseFailed(case, log, reason)
+    if returncode != 0:
+        message = (stderr.strip().splitlines() or [f"exit status {returncode}"])[-1]
+        return CaseFailed(case, logs[-1] if logs else None, message)
+    return None
+
+
 def run_case(case: str | Path, processes: int = 1, test: bool = False) -> Path:
     """Run a case through its ``Allrun``.
 
@@ -248,19 +287,11 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False) -> Path:
     """
     require_solver()
     case = Path(case).resolve()
-    processes = check_integer("processes", processes, 1)
-    command = ["./Allrun", "-np", str(processes)] + (["-test"] if test else [])
-    result = subprocess.run(command, cwd=case, env=environ_with_foam(),
+    result = subprocess.run(allrun_command(processes, test), cwd=case, env=environ_with_foam(),
                             capture_output=True, text=True)
     run_dir = case / "test" if test else case
-    logs = sorted(run_dir.glob("log.*"), key=lambda p: p.stat().st_mtime)
-    for log in reversed(logs):
-        reason = _fatal_message(log)
-        if reason is not None:
-            raise CaseFailed(case, log, reason)
-    if result.returncode != 0:
-        message = (result.stderr.strip().splitlines() or [f"exit status {result.returncode}"])[-1]
-        raise CaseFailed(case, logs[-1] if logs else None, message)
+    failure = run_failure(case, run_dir, result.returncode, result.stderr)
+    if failure is not None:
+        raise failure
     logger.info("ran %s on %d process(es)", run_dir, processes)
     return run_dir
-

@@ -86,8 +86,18 @@ def _read_table(files: list[Path]) -> tuple[NDArray[np.float64], list[str]]:
     return np.concatenate(blocks), header
 
 
-def read_probes(case: str | Path, field: str) -> TimeSeries:
-    """The ``probes`` function object's samples of ``field``.
+def read_probes(case: str | Path, field: str, function_object: str = "probes") -> TimeSeries:
+    """The samples of ``field`` by a probes function object.
+
+    Parameters
+    ----------
+    case : path
+        The case (or run) folder.
+    field : str
+        ``U``, ``rho`` or ``p``.
+    function_object : str
+        The function object's name: ``probes`` (three fixed points) or
+        ``modeProbes`` (the line across the box at mid-height).
 
     Returns
     -------
@@ -95,7 +105,7 @@ def read_probes(case: str | Path, field: str) -> TimeSeries:
         ``values`` of shape ``(n, probes)`` for a scalar field and
         ``(n, probes, 3)`` for a vector field.
     """
-    table, header = _read_table(_function_object_files(Path(case), "probes", field))
+    table, header = _read_table(_function_object_files(Path(case), function_object, field))
     locations = np.array([[float(x) for x in _NUMBER.findall(line.split("(", 1)[1])]
                           for line in header if line.startswith("# Probe ") and "(" in line])
     n_probes = len({tuple(loc) for loc in locations}) if len(locations) else table.shape[1] - 1

@@ -1,0 +1,152 @@
+"""Measure one finished case of a sweep, and export its mean flow.
+
+The scene measures (:func:`pyanalysis.scenes.measure_scene`: probe tone, the
+period-averaged mass flux's circulation amplitude A and rolls, the per-window
+history, Mach number, mass drift) are reused as they are; added here are the
+growth exponent of the seeded perturbation, fitted period by period to the
+``modeProbes`` line (full precision, :mod:`pyanalysis.growth`), the trend of
+A over the write windows, the cost in cell-steps, and a VTU file of the
+period-averaged flow (meshio) for other tools.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from pyanalysis.growth import (
+    classify_history,
+    fit_growth,
+    mode_amplitude,
+    odd_part_amplitude,
+    per_period_rms,
+)
+from pyanalysis.foam import box_field, list_times, read_field, read_parameters, read_probes, read_total_mass
+
+if TYPE_CHECKING:
+    from pyanalysis.scenes import MeanFlow
+    from pyanalysis.seeding import Seed
+    from pyanalysis.sweep import CaseSpec
+
+__all__ = ["MEAN_FLOW_VTU", "growth_signal", "measure_case", "export_mean_flow"]
+
+logger = logging.getLogger(__name__)
+
+MEAN_FLOW_VTU = "meanFlow.vtu"
+#: Periods left out of the growth fit while the seed relaxes onto the
+#: least stable Floquet mode.
+SKIP_PERIODS = 3
+#: Growth by more than this over the first fitted period's RMS ends the fit.
+LINEAR_RANGE = 100.0
+
+
+def growth_signal(run_dir: Path, seed: Seed | None, periodic: bool,
+                  L: float) -> tuple[str, np.ndarray, np.ndarray]:
+    """The seeded mode's amplitude along the probe line at every step.
+
+    Returns
+    -------
+    signal, t, amplitude
+        A description of the signal, the times, and the amplitude of v_z:
+        the projection on mode ``m`` for a ``mode`` seed, else the part odd
+        about x = L/2.
+    """
+    line = read_probes(run_dir, "U", "modeProbes")
+    vz = line.values[..., 2]
+    if seed is not None and seed.shape == "mode":
+        return (f"v_z mode m = {seed.m} on the mid-height line", line.time,
+                mode_amplitude(line.locations[:, 0], vz, L, seed.m, periodic))
+    return "v_z odd part about x = L/2 on the mid-height line", line.time, odd_part_amplitude(vz)
+
+
+def export_mean_flow(run_dir: Path, time_name: str, mean: MeanFlow, nx: int, nz: int,
+                     L: float, H: float, path: Path) -> None:
+    """Write the period-averaged flow on the x-z plane as a VTU file (meshio).
+
+    Cell data: ``rhoUMean`` and ``UMean`` (vectors, full precision from the
+    field files), ``rhoMean``, and the stream function ``psi``.
+    """
+    import meshio
+
+    xs = np.linspace(0, L, nx + 1)
+    zs = np.linspace(0, H, nz + 1)
+    zz, xx = np.meshgrid(zs, xs, indexing="ij")
+    points = np.column_stack([xx.ravel(), np.zeros(xx.size), zz.ravel()])
+    i, k = np.meshgrid(np.arange(nx), np.arange(nz))
+    corner = (k * (nx + 1) + i).ravel()
+    quads = np.column_stack([corner, corner + 1, corner + nx + 2, corner + nx + 1])
+    data = {name: [read_field(run_dir, time_name, name)]
+            for name in ("rhoUMean", "UMean", "rhoMean")}
+    data["psi"] = [mean.psi.ravel()]
+    meshio.write(path, meshio.Mesh(points, [("quad", quads)], cell_data=data))
+
+
+def measure_case(run_dir: Path, spec: CaseSpec | None = None) -> dict[str, Any]:
+    """JSON-ready measures of a finished sweep case.
+
+    Parameters
+    ----------
+    run_dir : Path
+        The case folder.
+    spec : CaseSpec, optional
+        Its plan entry, for the seed.
+
+    Returns
+    -------
+    dict
+        Flat numbers for the table (``A``, ``A_trend``, ``rolls``, ``q_rolls``,
+        ``growth_exponent``, ``growth_stderr``, ``growth_residual``,
+        ``probe_omega``, ``probe_amplitude``, ``mach_max``, ``density_ratio``,
+        ``mass_drift``, ``cells``, ``steps``, ``cell_steps``, ``wall_time_s``)
+        and nested detail (``A_windows``, ``growth`` with the per-period RMS).
+    """
+    from pyanalysis.scenes import measure_scene
+
+    run_dir = Path(run_dir)
+    scene = measure_scene(run_dir, run_dir.name)
+    s = scene.summary
+    params = read_parameters(run_dir)
+    nx, nz = int(params["nx"]), int(params["nz"])
+    L, H = s["box"]["L"], s["box"]["H"]
+    period = 2 * math.pi / float(params["omega"])
+    periodic = str(params["sideWalls"]) == "cyclic"
+    seed = spec.seed if spec is not None else None
+
+    signal, t, amplitude = growth_signal(run_dir, seed, periodic, L)
+    ends, rms = per_period_rms(t, amplitude, period)
+    start = rms[SKIP_PERIODS] if rms.size > SKIP_PERIODS else math.inf
+    fit = fit_growth(ends, rms, skip=SKIP_PERIODS, cap=LINEAR_RANGE * start
+                     if math.isfinite(start) and start > 0 else math.inf)
+
+    windows = s["settling"]["windows"]
+    mass = read_total_mass(run_dir)
+    cells = nx * nz * (int(params["ny"]) if str(params["box"]) == "threeD" else 1)
+    end = list_times(run_dir)[-1]
+    try:
+        export_mean_flow(run_dir, end, scene.mean_flow, nx, nz, L, H, run_dir / MEAN_FLOW_VTU)
+    except (OSError, ValueError) as exc:
+        logger.warning("%s: no VTU export: %s", run_dir.name, exc)
+    flow = s["mean_flow"]
+    rho_mean = box_field(read_field(run_dir, end, "rhoMean"), nx, nz)
+    return {
+        "Gamma": s["Gamma"], "sideWalls": s["side_walls"], "mesh": f"{nx}x{nz}",
+        "periods": s["periods"],
+        "A": flow["A"], "A_trend": classify_history([w["A"] for w in windows]),
+        "A_windows": windows,
+        "rolls": flow["rolls"], "q_rolls": flow["q"],
+        "growth_exponent": fit.exponent, "growth_stderr": fit.stderr,
+        "growth_residual": fit.residual,
+        "growth": {"signal": signal, "first_period": fit.first_period,
+                   "last_period": fit.last_period, "stopped": fit.stopped,
+                   "period_end_time": ends, "period_rms": rms},
+        "probe_omega": s["probe"]["omega_over_drive"], "probe_amplitude": s["probe"]["amplitude"],
+        "mach_max": s["mach"]["max"], "density_ratio": s["density_ratio"]["max"],
+        "mean_density_ratio": float(rho_mean.max() / rho_mean.min()),
+        "mass_drift": s["mass"]["relative_drift"],
+        "cells": cells, "steps": int(mass.time.size), "cell_steps": cells * int(mass.time.size),
+        "wall_time_s": s["wall_time_s"],
+    }
