@@ -172,7 +172,7 @@ class GrowthFit:
 
 
 def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
-               cap: float = math.inf, floor: float = 1e-10) -> GrowthFit:
+               cap: float = math.inf, floor: float = 1e-10, late: float = 0.5) -> GrowthFit:
     """Fit ``rms_k = c exp(sigma t_k)`` over the periods in which the mode is linear.
 
     Parameters
@@ -187,6 +187,10 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
         mode is no longer small and saturates.
     floor : float
         ... or falls below ``floor``, where round-off takes over.
+    late : float
+        The share of that linear window, at its end, that is fitted
+        (0 < late <= 1): late in the window the least stable Floquet mode
+        has outgrown the others that the seed excited.
 
     Returns
     -------
@@ -195,17 +199,22 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
     t = np.asarray(end_time, dtype=float)
     r = np.asarray(rms, dtype=float)
     skip = check_integer("skip", skip, 0)
-    cap, floor = check_positive("cap", cap), check_positive("floor", floor)
+    floor = check_positive("floor", floor)
+    if not cap > floor:
+        raise ParameterError("cap", cap, f"cap > floor = {floor:g} (inf for no cap)")
     last, stopped = r.size, "end of run"
     for k in range(skip, r.size):
         if r[k] > cap or r[k] < floor:
             last, stopped = k, "saturated" if r[k] > cap else "round-off"
             break
-    use = slice(skip, last)
-    n = last - skip
+    if not 0 < late <= 1:
+        raise ParameterError("late", late, "0 < late <= 1")
+    first = max(skip, last - max(3, round(late * (last - skip))))
+    use = slice(first, last)
+    n = last - first
     if n < 3:
         logger.debug("growth fit: only %d usable period(s)", max(n, 0))
-        return GrowthFit(math.nan, math.nan, math.nan, skip + 1, last, stopped)
+        return GrowthFit(math.nan, math.nan, math.nan, first + 1, last, stopped)
     tt, y = t[use], np.log(r[use])
     design = np.column_stack([np.ones(n), tt])
     coef, *_ = np.linalg.lstsq(design, y, rcond=None)
@@ -214,7 +223,7 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
     s2 = float(res @ res) / dof
     cov = s2 * np.linalg.inv(design.T @ design)
     return GrowthFit(exponent=float(coef[1]), stderr=float(math.sqrt(cov[1, 1])),
-                     residual=float(np.sqrt(np.mean(res**2))), first_period=skip + 1,
+                     residual=float(np.sqrt(np.mean(res**2))), first_period=first + 1,
                      last_period=last, stopped=stopped)
 
 

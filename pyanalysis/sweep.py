@@ -238,6 +238,16 @@ def _replace_text(path: Path, text: str) -> None:
         raise
 
 
+def _check_manifest(out: Path, spec: CaseSpec) -> None:
+    """Refuse a case folder that an earlier sweep made with other parameters."""
+    path = out / f"{spec.name}.json"
+    old = json.loads(path.read_text()) if path.is_file() else {}
+    seed = spec.seed.as_dict() if spec.seed else None
+    if old.get("set") != _plain(spec.params) or old.get("seed") != _plain(seed):
+        raise ParameterError("out", str(out), "a new folder, or the same sweep's",
+                             f"{out / spec.name} was made with other parameters or seed")
+
+
 def prepare_case(out: Path, spec: CaseSpec, command: Sequence[str]) -> Path:
     """Make the case of ``spec`` under ``out`` with its manifest, or check an existing one.
 
@@ -251,10 +261,7 @@ def prepare_case(out: Path, spec: CaseSpec, command: Sequence[str]) -> Path:
     manifest_path = out / f"{spec.name}.json"
     seed = spec.seed.as_dict() if spec.seed else None
     if case.exists():
-        old = json.loads(manifest_path.read_text()) if manifest_path.is_file() else {}
-        if old.get("set") != _plain(spec.params) or old.get("seed") != seed:
-            raise ParameterError("out", str(out), "a new folder, or the same sweep's",
-                                 f"{case} was made with other parameters")
+        _check_manifest(out, spec)
         return case
     make_case(case, **spec.params)
     params = read_parameters(case)
@@ -440,7 +447,8 @@ class _Runner:
 def run_sweep(specs: Iterable[CaseSpec], out: str | Path, workers: int = 1, processes: int = 1,
               progress: bool = True, command: Sequence[str] | None = None,
               measure: Callable[[Path, CaseSpec], dict[str, Any]] | None = None,
-              description: Mapping[str, Any] | None = None) -> SweepSummary:
+              description: Mapping[str, Any] | None = None,
+              remeasure: bool = False) -> SweepSummary:
     """Run the cases of a sweep, ``workers`` at a time, and record each outcome.
 
     Parameters
@@ -462,6 +470,9 @@ def run_sweep(specs: Iterable[CaseSpec], out: str | Path, workers: int = 1, proc
         case; :func:`pyanalysis.sweep_measure.measure_case` by default.
     description : mapping, optional
         Stored in the table as ``sweep`` (what was asked for).
+    remeasure : bool
+        Measure the cases recorded as done again, from their files, without
+        running them (after a change of the measures).
 
     Returns
     -------
@@ -492,6 +503,10 @@ def run_sweep(specs: Iterable[CaseSpec], out: str | Path, workers: int = 1, proc
     todo: list[tuple[CaseSpec, Path]] = []
     for spec in specs:
         row = table["cases"].get(spec.name)
+        if row:
+            _check_manifest(out, spec)
+        if row and row.get("status") == "done" and remeasure:
+            row["measures"] = measure(out / spec.name, spec)
         if row and row.get("status") in ("done", "failed"):
             summary.skipped.append(spec.name)
             continue

@@ -72,6 +72,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument("--gamma", default=None, help="Gamma values, start:stop:step or a,b,c")
     p.add_argument("--vary", action="append", default=[], metavar="NAME=SPEC",
                    help="sweep any caseParameters entry too (repeatable)")
+    p.add_argument("--remeasure", action="store_true",
+                   help="measure the finished cases again from their files")
     _common(p)
     p.set_defaults(func=_cmd_sweep)
 
@@ -182,7 +184,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from pyanalysis.foam import FoamNotBuilt
     from pyanalysis.sweep import parse_values, plan_cases, run_sweep
 
-    gammas = parse_values("gamma", args.gamma) if args.gamma else None
+    gammas = parse_values("Gamma", args.gamma) if args.gamma else None
     varied = _varied(args, gammas)
     fixed = case_settings(args) | _mesh_settings(args)
     fixed = {k: v for k, v in fixed.items() if k not in varied}
@@ -194,7 +196,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                             progress=sys.stderr.isatty(),
                             description={"varied": varied, "fixed": fixed,
                                          "seed": seed.as_dict() if seed else None,
-                                         "preset": args.preset})
+                                         "preset": args.preset},
+                            remeasure=args.remeasure)
     except FoamNotBuilt as exc:
         print(f"pyanalysis: {exc}", file=sys.stderr)
         return 1

@@ -38,8 +38,9 @@ logger = logging.getLogger(__name__)
 
 MEAN_FLOW_VTU = "meanFlow.vtu"
 #: Periods left out of the growth fit while the seed relaxes onto the
-#: least stable Floquet mode.
+#: least stable Floquet mode; of the rest, the later half is fitted.
 SKIP_PERIODS = 3
+LATE_SHARE = 0.5
 #: Growth by more than this over the first fitted period's RMS ends the fit.
 LINEAR_RANGE = 100.0
 
@@ -119,8 +120,8 @@ def measure_case(run_dir: Path, spec: CaseSpec | None = None) -> dict[str, Any]:
     signal, t, amplitude = growth_signal(run_dir, seed, periodic, L)
     ends, rms = per_period_rms(t, amplitude, period)
     start = rms[SKIP_PERIODS] if rms.size > SKIP_PERIODS else math.inf
-    fit = fit_growth(ends, rms, skip=SKIP_PERIODS, cap=LINEAR_RANGE * start
-                     if math.isfinite(start) and start > 0 else math.inf)
+    fit = fit_growth(ends, rms, skip=SKIP_PERIODS, late=LATE_SHARE,
+                     cap=LINEAR_RANGE * start if math.isfinite(start) and start > 0 else math.inf)
 
     windows = s["settling"]["windows"]
     mass = read_total_mass(run_dir)
