@@ -34,25 +34,32 @@ class Extrapolation:
     Attributes
     ----------
     value : float
-        The Richardson estimate of the limit; the finest run's value when the
-        sequence does not converge monotonically.
+        The Richardson estimate of the limit when the runs are in the
+        asymptotic range (``monotone`` and ``plausible``), else the finest
+        run's value.
     order : float
         The observed order p; NaN when the sequence is not monotone.
     monotone : bool
         Whether the runs converge monotonically (the two differences have the
-        same sign and shrink), the condition under which ``value`` and
-        ``order`` mean anything.
+        same sign and shrink), the condition under which ``order`` means anything.
+    plausible : bool
+        Whether ``order`` lies in the range the caller allows: an order far
+        below the scheme's says the runs are not yet asymptotic, and
+        extrapolating with it would move the limit arbitrarily far.
     fine_error : float
-        The finest run's estimated error, ``|f_fine - value|``.
+        The finest run's estimated error, ``|f_fine - value|``; NaN when
+        ``value`` is not an extrapolation.
     """
 
     value: float
     order: float
     monotone: bool
+    plausible: bool
     fine_error: float
 
 
-def richardson(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> Extrapolation:
+def richardson(coarse: float, medium: float, fine: float, ratio: float = 2.0,
+               order_range: tuple[float, float] = (0.5, 4.0)) -> Extrapolation:
     """Richardson extrapolation of three runs refined by a constant ratio.
 
     Parameters
@@ -61,6 +68,9 @@ def richardson(coarse: float, medium: float, fine: float, ratio: float = 2.0) ->
         The quantity on meshes of spacing ``h r^2``, ``h r`` and ``h``.
     ratio : float
         The refinement ratio r > 1.
+    order_range : (float, float)
+        Observed orders outside this range are reported but not used to
+        extrapolate (the default brackets first- and second-order schemes).
 
     Returns
     -------
@@ -75,7 +85,8 @@ def richardson(coarse: float, medium: float, fine: float, ratio: float = 2.0) ->
 
     A change of sign between ``e1`` and ``e2``, or a difference that does
     not shrink, means the runs are not in the asymptotic range: no order is
-    claimed and the finest value stands.
+    claimed and the finest value stands.  So it does when the order lies
+    outside ``order_range``.
     """
     coarse, medium, fine = (check_finite(n, v) for n, v in
                             (("coarse", coarse), ("medium", medium), ("fine", fine)))
@@ -83,12 +94,19 @@ def richardson(coarse: float, medium: float, fine: float, ratio: float = 2.0) ->
     if ratio <= 1:
         raise ParameterError("ratio", ratio, "ratio > 1")
     e1, e2 = coarse - medium, medium - fine
+    low, high = (check_finite("order_range", x) for x in order_range)
     if e1 * e2 <= 0 or abs(e2) >= abs(e1):
         logger.debug("richardson: not converging monotonically (%.6g, %.6g)", e1, e2)
-        return Extrapolation(value=fine, order=math.nan, monotone=False, fine_error=math.nan)
+        return Extrapolation(value=fine, order=math.nan, monotone=False, plausible=False,
+                             fine_error=math.nan)
     order = math.log(e1 / e2) / math.log(ratio)
+    if not low <= order <= high:
+        logger.debug("richardson: observed order %.3g outside [%g, %g]", order, low, high)
+        return Extrapolation(value=fine, order=order, monotone=True, plausible=False,
+                             fine_error=math.nan)
     value = fine + (fine - medium) / (ratio**order - 1)
-    return Extrapolation(value=value, order=order, monotone=True, fine_error=abs(fine - value))
+    return Extrapolation(value=value, order=order, monotone=True, plausible=True,
+                         fine_error=abs(fine - value))
 
 
 def observed_order(spacing: ArrayLike, error: ArrayLike) -> float:

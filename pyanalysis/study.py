@@ -16,7 +16,8 @@ periods after the same spin-up:
   solver), steps and cell-steps per CPU second.
 
 The reference of each output is the Richardson extrapolation of the three
-finest meshes when they converge monotonically, else the finest run
+finest meshes when they converge monotonically with an observed order
+between 0.5 and 4, else the finest run
 (:func:`pyanalysis.convergence.richardson`); errors are against it.  The
 headline error of a run is the largest of the relative errors of the probe
 amplitude and of A and the phase error in radians (for a sine, a phase error
@@ -265,7 +266,7 @@ def _reference(series: list[dict[str, Any]], key: str) -> dict[str, Any]:
         # Phases compared on the branch of the finest run
         values = [values[-1] + phase_difference(v, values[-1]) for v in values]
     ex = richardson(*values)
-    return {"value": ex.value, "order": ex.order, "richardson": ex.monotone,
+    return {"value": ex.value, "order": ex.order, "richardson": ex.monotone and ex.plausible,
             "finest": values[-1]}
 
 
@@ -327,7 +328,8 @@ def _markdown(analysis: dict[str, Any], meta: dict[str, Any]) -> str:
              f"{meta['periods']:g} periods per run, outputs measured after {meta['spin_up']:g} "
              f"periods of spin-up; {meta['date']}, {meta['machine']}, commit {meta['commit']}.",
              "Errors against the reference (Richardson extrapolation of the three finest meshes "
-             "where they converge monotonically, else the finest run); phase error in radians; "
+             "where they converge monotonically with an observed order in [0.5, 4], else the "
+             "finest run); phase error in radians; "
              "'error' is the largest of the three. CPU is the solver's execution time.", ""]
     for scene, a in analysis.items():
         lines += [f"## {scene}", "", "| output | reference | finest | Richardson | observed order "

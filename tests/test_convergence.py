@@ -24,7 +24,7 @@ def test_richardson_recovers_the_limit_and_the_order(order: float, ratio: float)
     f0, c, h = 3.0, -0.7, 0.05
     runs = [f0 + c * (h * ratio**k) ** order for k in (2, 1, 0)]
     ex = richardson(*runs, ratio=ratio)
-    assert ex.monotone
+    assert ex.monotone and ex.plausible
     assert ex.order == pytest.approx(order, rel=1e-9)
     assert ex.value == pytest.approx(f0, rel=1e-12)
     assert ex.fine_error == pytest.approx(abs(c) * h**order, rel=1e-9)
@@ -46,6 +46,17 @@ def test_richardson_claims_nothing_outside_the_asymptotic_range(runs: tuple) -> 
     assert not ex.monotone
     assert math.isnan(ex.order)
     assert ex.value == runs[-1]
+
+
+def test_richardson_does_not_extrapolate_with_an_implausible_order() -> None:
+    # Differences 1.0 and 0.9: monotone, but p = 0.15 would put the limit
+    # about six differences beyond the finest run.
+    ex = richardson(0.0, 1.0, 1.9)
+    assert ex.monotone and not ex.plausible
+    assert ex.order == pytest.approx(math.log2(1 / 0.9))
+    assert ex.value == 1.9
+    # The same runs with the range widened do extrapolate.
+    assert richardson(0.0, 1.0, 1.9, order_range=(0.1, 4)).value > 1.9 + 5 * 0.9
 
 
 def test_richardson_refuses_a_ratio_of_one() -> None:
