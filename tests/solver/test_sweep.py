@@ -1,0 +1,133 @@
+"""Sweeps on real solver output: parsers, a kill and a restart, a failing case."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+
+from pyanalysis.foam import list_times, read_probes, read_total_mass
+from pyanalysis.foam.environment import PROJECT_DIR
+from pyanalysis.seeding import Seed
+from pyanalysis.sweep import CaseSpec, plan_cases, read_results, run_sweep
+from pyanalysis.sweep_measure import MEAN_FLOW_VTU
+
+TINY = {"nx": 12, "nz": 12, "periods": 6, "averageFrom": 2, "writeEvery": 2}
+
+
+def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
+    seed = Seed(field="U", shape="mode", m=2, amplitude=1e-3)
+    specs = plan_cases({"Gamma": [0.9, 1.3], "sideWalls": ["cyclic"]}, TINY, seed)
+    summary = run_sweep(specs, tmp_path, workers=2, progress=False)
+    assert summary.failed == [] and len(summary.done) == 2
+    table = read_results(tmp_path)
+    for spec in specs:
+        case = tmp_path / spec.name
+        row = table["cases"][spec.name]["measures"]
+        mass = read_total_mass(case)
+        line = read_probes(case, "U", "modeProbes")
+        # One row per time step in both function objects (12 and 17 digits);
+        # the line is symmetric about L/2.
+        assert line.time.shape == mass.time.shape
+        assert np.allclose(line.time, mass.time, rtol=1e-11, atol=0)
+        assert row["steps"] == mass.time.size and row["cell_steps"] == 144 * mass.time.size
+        assert line.locations.shape == (16, 3)
+        assert np.allclose(line.locations[:, 0] + line.locations[::-1, 0], 10.0)
+        assert abs(row["mass_drift"]) < 1e-10
+        assert row["growth"]["signal"].startswith("v_z mode m = 2")
+        assert len(row["growth"]["period_rms"]) == 6
+        assert math.isfinite(row["growth_exponent"])
+        # The VTU holds the full-precision mean flux of the last write.
+        vtu = meshio.read(case / MEAN_FLOW_VTU)
+        assert vtu.cells[0].data.shape == (144, 4)
+        flux = np.asarray(vtu.cell_data["rhoUMean"][0])
+        assert flux.shape == (144, 3)
+        assert np.max(np.abs(vtu.cell_data["psi"][0])) == pytest.approx(row["A"], rel=1e-12)
+        manifest = json.loads((tmp_path / f"{spec.name}.json").read_text())
+        assert len(manifest["solver"]["sha1"]) == 40 and manifest["revision"]
+        assert manifest["parameters"]["Gamma"] == spec.point["Gamma"]
+        assert manifest["seed"]["m"] == 2
+
+
+def _sweep_command(out: Path) -> list[str]:
+    return [sys.executable, "-m", "pyanalysis", "sweep", "--gamma", "0.9,1.0,1.1",
+            "--mesh", "16x16", "--periods", "16", "--set", "writeEvery=1",
+            "--set", "averageFrom=4", "--workers", "1", "--out", str(out)]
+
+
+def _wait_for(condition, timeout: float = 120.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.1)
+
+
+def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path) -> None:
+    out = tmp_path / "sweep"
+    first, second = out / "Gamma0.9_sideWallsnoSlip", out / "Gamma1_sideWallsnoSlip"
+    proc = subprocess.Popen(_sweep_command(out), cwd=PROJECT_DIR, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+    def one_done_and_second_written() -> bool:
+        if not (out / "results.json").is_file():
+            return False
+        cases = read_results(out)["cases"]
+        return (cases.get(first.name, {}).get("status") == "done" and second.is_dir()
+                and len(list_times(second)) >= 3)
+
+    _wait_for(one_done_and_second_written)
+    proc.send_signal(signal.SIGTERM)
+    stdout, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "interrupted: 1 done" in stdout
+    # The interrupted solver was stopped with the sweep, not left running.
+    pid = int((second / ".sweep.pid").read_text())
+    with pytest.raises(ProcessLookupError):
+        os.killpg(pid, 0)
+    done_log = first / "log.vibratedBedFoam"
+    stamp = done_log.stat().st_mtime_ns
+    written = float(list_times(second)[-1])
+
+    rerun = subprocess.run(_sweep_command(out), cwd=PROJECT_DIR, capture_output=True,
+                           text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    assert "2 done, 0 failed, 1 already settled" in rerun.stdout
+    assert done_log.stat().st_mtime_ns == stamp, "a finished case ran again"
+    cases = read_results(out)["cases"]
+    assert all(row["status"] == "done" for row in cases.values()) and len(cases) == 3
+    # The cut-short case continued from its last written time, not from 0.
+    assert (second / "log.vibratedBedFoam.interrupted-1").is_file()
+    resumed = (second / "log.vibratedBedFoam").read_text()
+    first_step = float(resumed.split("\nTime = ", 1)[1].split()[0])
+    assert written < first_step < written + 1.0
+    mass = read_total_mass(second)
+    assert np.all(np.diff(mass.time) > 0)
+    assert mass.time[-1] == pytest.approx(16 * 2 * math.pi)
+    assert np.max(np.abs(mass.values / mass.values[0] - 1)) < 1e-10
+
+
+def test_failing_case_is_recorded_and_the_others_finish(tmp_path: Path) -> None:
+    diverging = {"Gamma": 3.0, "maxCo": 50, "maxAcousticCo": 500, "samplesPerPeriod": 2,
+                 "nx": 16, "nz": 16, "periods": 4, "averageFrom": 1, "writeEvery": 1}
+    specs = [CaseSpec("diverging", {"Gamma": 3.0}, diverging),
+             CaseSpec("fine0", {"Gamma": 0.9}, TINY | {"Gamma": 0.9}),
+             CaseSpec("fine1", {"Gamma": 1.2}, TINY | {"Gamma": 1.2})]
+    summary = run_sweep(specs, tmp_path, workers=2, progress=False)
+    assert summary.failed == ["diverging"]
+    assert sorted(summary.done) == ["fine0", "fine1"]
+    assert "1 failed" in summary.line
+    row = read_results(tmp_path)["cases"]["diverging"]
+    assert row["status"] == "failed" and "rho <= 0" in row["reason"]
+    assert row["log"].endswith("log.vibratedBedFoam")
+    # A second run leaves the failure recorded and runs nothing.
+    again = run_sweep(specs, tmp_path, workers=2, progress=False)
+    assert again.done == [] and again.failed == [] and len(again.skipped) == 3
