@@ -160,7 +160,7 @@ class GrowthFit:
         The periods (1-based) used in the fit.
     stopped : str
         Why the fit window ended: ``"end of run"``, ``"saturated"`` (the
-        amplitude passed ``cap``), ``"round-off"`` (it fell below ``floor``).
+        amplitude passed ``cap``), ``"noise floor"`` (it fell below ``floor``).
     """
 
     exponent: float
@@ -186,7 +186,8 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
         The fit stops before the first period whose RMS exceeds ``cap``: the
         mode is no longer small and saturates.
     floor : float
-        ... or falls below ``floor``, where round-off takes over.
+        ... or falls below ``floor``, where the solver's own asymmetries
+        (round-off, the order of mesh loops) take over.
     late : float
         The share of that linear window, at its end, that is fitted
         (0 < late <= 1): late in the window the least stable Floquet mode
@@ -205,7 +206,7 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
     last, stopped = r.size, "end of run"
     for k in range(skip, r.size):
         if r[k] > cap or r[k] < floor:
-            last, stopped = k, "saturated" if r[k] > cap else "round-off"
+            last, stopped = k, "saturated" if r[k] > cap else "noise floor"
             break
     if not 0 < late <= 1:
         raise ParameterError("late", late, "0 < late <= 1")

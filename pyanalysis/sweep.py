@@ -53,6 +53,7 @@ from pyanalysis.seeding import Seed, seed_case
 
 __all__ = [
     "RESULTS",
+    "ONSET_FILE",
     "CaseSpec",
     "SweepSummary",
     "parse_value",
@@ -65,12 +66,15 @@ __all__ = [
     "prepare_case",
     "read_results",
     "run_sweep",
+    "run_onset_search",
 ]
 
 logger = logging.getLogger(__name__)
 
 #: The results table of a sweep folder.
 RESULTS = "results.json"
+#: The result of an onset search, in its folder.
+ONSET_FILE = "onset.json"
 _PID_FILE = ".sweep.pid"
 _LOG_PREFIX = "log."
 _INTERRUPTED = ".interrupted-"
@@ -594,3 +598,60 @@ def run_sweep(specs: Iterable[CaseSpec], out: str | Path, workers: int = 1, proc
     summary.rows = {s.name: table["cases"].get(s.name) for s in specs}
     logger.info(summary.line)
     return summary
+
+
+def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: float,
+                     tolerance: float, out: str | Path, workers: int = 1, processes: int = 1,
+                     initial: int = 3, progress: bool = False) -> dict[str, Any]:
+    """The simulated onset: :class:`pyanalysis.onset_search.OnsetSearch` driving sweeps.
+
+    Each round's drive values run as a sweep in ``out`` (so the search
+    resumes like a sweep); the growth exponent of each case is what the
+    search is told.  Writes and returns the content of ``out/onset.json``:
+    the estimate, every sample, the runs and cell-steps it cost, and the
+    character of the bifurcation fitted to the A of the cases run
+    (:func:`pyanalysis.onset_search.bifurcation_fit`, given four or more).
+    """
+    from pyanalysis.onset_search import OnsetSearch, bifurcation_fit
+
+    out = Path(out)
+    fixed = dict(fixed)
+    search = OnsetSearch(low, high, tolerance, workers=workers, initial=initial)
+    rows: dict[str, Any] = {}
+    interrupted = False
+    while not search.done:
+        gammas = [round(g, 6) for g in search.propose()]
+        specs = plan_cases({"Gamma": gammas}, fixed, seed)
+        summary = run_sweep(specs, out, workers=workers, processes=processes, progress=progress,
+                            description={"onset_search": True, "fixed": fixed,
+                                         "seed": seed.as_dict()})
+        rows |= summary.rows
+        if summary.interrupted:
+            interrupted = True
+            break
+        for g, spec in zip(gammas, specs):
+            exponent = ((summary.rows[spec.name] or {}).get("measures") or {}).get("growth_exponent")
+            search.record(g, math.nan if exponent is None else float(exponent))
+    estimate = search.result() if search.done else None
+    done = [r["measures"] for r in rows.values() if r and r.get("status") == "done"]
+    amplitudes = sorted((m["Gamma"], m["A"]) for m in done)
+    character = None
+    if len(amplitudes) >= 4 and estimate is not None and estimate.found:
+        character = bifurcation_fit([a for a, _ in amplitudes], [b for _, b in amplitudes],
+                                    gamma_c=estimate.gamma_c).description
+    result = {
+        "sideWalls": fixed.get("sideWalls"), "range": [low, high], "tolerance": tolerance,
+        "fixed": fixed, "seed": seed.as_dict(), "interrupted": interrupted,
+        "found": bool(estimate and estimate.found),
+        "gamma_c": estimate.gamma_c if estimate else None,
+        "bracket": list(estimate.bracket) if estimate else None,
+        "message": estimate.message if estimate else "interrupted: run again to resume",
+        "samples": [[g, e, next((m["growth_stderr"] for m in done if m["Gamma"] == g), None)]
+                    for g, e in (estimate.samples if estimate else ())],
+        "evaluations": len(rows),
+        "cell_steps": sum(m["cell_steps"] for m in done),
+        "amplitudes": amplitudes,
+        "character": character,
+    }
+    jsonout.write(out / ONSET_FILE, result)
+    return result

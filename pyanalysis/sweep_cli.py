@@ -17,20 +17,15 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 import sys
 from pathlib import Path
 from typing import Any
 
 from pyanalysis.errors import ParameterError, check_positive
 
-__all__ = ["add_parser", "case_settings", "seed_from_args", "ONSET_FILE"]
+__all__ = ["add_parser", "case_settings", "seed_from_args", "run_onset"]
 
 logger = logging.getLogger(__name__)
-
-#: The result of an onset search, in its folder.
-ONSET_FILE = "onset.json"
-
 
 def _common(parser: argparse.ArgumentParser) -> None:
     """Options shared by sweep and onset: what each case is."""
@@ -49,8 +44,9 @@ def _common(parser: argparse.ArgumentParser) -> None:
                         help="set a caseParameters entry in every case (repeatable)")
     parser.add_argument("--seed-field", default="rho", choices=SEED_FIELDS,
                         help="field that carries the initial perturbation (default rho)")
-    parser.add_argument("--seed-amplitude", type=float, default=1e-3,
-                        help="perturbation size (relative for rho; default 1e-3)")
+    parser.add_argument("--seed-amplitude", type=float, default=1e-2,
+                        help="perturbation size (relative for rho; default 1e-2, which "
+                             "leaves two decades above the solver's asymmetry floor)")
     parser.add_argument("--seed-shape", default="antisymmetric", choices=SEED_SHAPES,
                         help="antisymmetric: random, odd about x = L/2 (default); "
                              "mode: cos(m pi x/L) times the vertical shape")
@@ -82,8 +78,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument("--range", default="0.8:1.6", dest="gamma_range",
                    help="Gamma range searched, LOW:HIGH (default 0.8:1.6)")
     p.add_argument("--tol", type=float, default=0.01, help="half-width of the answer (default 0.01)")
-    p.add_argument("--initial", type=int, default=3,
-                   help="points of the bracketing grid, ends included (default 3)")
+    p.add_argument("--initial", type=int, default=5,
+                   help="points of the bracketing grid, ends included (default 5)")
     _common(p)
     p.set_defaults(func=_cmd_onset)
 
@@ -207,10 +203,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def run_onset(args: argparse.Namespace, side: str) -> dict[str, Any]:
-    """The onset search for one side-wall choice; writes and returns ``onset.json``'s content."""
-    from pyanalysis.onset_search import OnsetSearch, bifurcation_fit
-    from pyanalysis import jsonout
-    from pyanalysis.sweep import CaseSpec, case_name, plan_cases, run_sweep
+    """The onset search that the options ask for, for one side-wall choice."""
+    from pyanalysis.sweep import run_onset_search
 
     try:
         low, high = (float(v) for v in args.gamma_range.split(":"))
@@ -222,51 +216,9 @@ def run_onset(args: argparse.Namespace, side: str) -> dict[str, Any]:
         raise ParameterError("--no-seed", True, "a seeded run",
                              "the onset is found from the growth of a seeded perturbation")
     _check_seed_sides(seed, [side])
-    out = Path(args.out) / side
-    search = OnsetSearch(low, high, args.tol, workers=args.workers, initial=args.initial)
-    rows: dict[str, Any] = {}
-    interrupted = False
-    while not search.done:
-        gammas = [round(g, 6) for g in search.propose()]
-        specs = [CaseSpec(case_name({"Gamma": g}), {"Gamma": g}, fixed | {"Gamma": g}, seed)
-                 for g in gammas]
-        plan_cases({"Gamma": gammas}, fixed, seed)  # checks every case before any runs
-        summary = run_sweep(specs, out, workers=args.workers, processes=args.processes,
-                            progress=sys.stderr.isatty(),
-                            description={"onset_search": True, "fixed": fixed,
-                                         "seed": seed.as_dict()})
-        rows |= summary.rows
-        if summary.interrupted:
-            interrupted = True
-            break
-        for g, spec in zip(gammas, specs):
-            row = summary.rows[spec.name] or {}
-            exponent = (row.get("measures") or {}).get("growth_exponent")
-            search.record(g, math.nan if exponent is None else float(exponent))
-    estimate = search.result() if search.done else None
-    amplitudes = sorted((r["measures"]["Gamma"], r["measures"]["A"]) for r in rows.values()
-                        if r and r.get("status") == "done")
-    character = None
-    if len(amplitudes) >= 4 and estimate is not None and estimate.found:
-        fit = bifurcation_fit([a[0] for a in amplitudes], [a[1] for a in amplitudes],
-                              gamma_c=estimate.gamma_c)
-        character = fit.description
-    result = {
-        "sideWalls": side, "range": [low, high], "tolerance": args.tol,
-        "fixed": fixed, "seed": seed.as_dict(), "interrupted": interrupted,
-        "found": bool(estimate and estimate.found),
-        "gamma_c": estimate.gamma_c if estimate else None,
-        "bracket": list(estimate.bracket) if estimate else None,
-        "message": estimate.message if estimate else "interrupted: run again to resume",
-        "samples": [list(s) for s in estimate.samples] if estimate else [],
-        "evaluations": estimate.evaluations if estimate else len(rows),
-        "cell_steps": sum((r.get("measures") or {}).get("cell_steps", 0)
-                          for r in rows.values() if r),
-        "amplitudes": amplitudes,
-        "character": character,
-    }
-    jsonout.write(out / ONSET_FILE, result)
-    return result
+    return run_onset_search(fixed, seed, low, high, args.tol, Path(args.out) / side,
+                            workers=args.workers, processes=args.processes,
+                            initial=args.initial, progress=sys.stderr.isatty())
 
 
 def _cmd_onset(args: argparse.Namespace) -> int:

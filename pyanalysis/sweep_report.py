@@ -48,7 +48,7 @@ def collect(rundir: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     onsets : list of dict
         The contents of each ``onset.json``.
     """
-    from pyanalysis.sweep import RESULTS
+    from pyanalysis.sweep import ONSET_FILE, RESULTS
 
     cases, onsets = [], []
     for path in sorted(rundir.rglob(RESULTS)):
@@ -59,8 +59,6 @@ def collect(rundir: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
                 cases.append(row["measures"] | {"case": str(path.parent / name),
                                                 "sweep": str(path.parent.relative_to(rundir)),
                                                 "onset_search": search})
-    from pyanalysis.sweep_cli import ONSET_FILE
-
     for path in sorted(rundir.rglob(ONSET_FILE)):
         onsets.append(json.loads(path.read_text()) | {"folder": str(path.parent)})
     return cases, onsets
