@@ -20,13 +20,14 @@ from pyanalysis.foam.environment import PROJECT_DIR
 from pyanalysis.seeding import Seed
 from pyanalysis.sweep import CaseSpec, plan_cases, read_results, run_sweep
 from pyanalysis.sweep_measure import MEAN_FLOW_VTU
+from pyanalysis.sweep_report import write_report
 
 TINY = {"nx": 12, "nz": 12, "periods": 6, "averageFrom": 2, "writeEvery": 2}
 
 
 def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
-    seed = Seed(field="U", shape="mode", m=2, amplitude=1e-3)
-    specs = plan_cases({"Gamma": [0.9, 1.3], "sideWalls": ["cyclic"]}, TINY, seed)
+    seed = Seed(field="rho", shape="mode", m=2, amplitude=1e-2)
+    specs = plan_cases({"Gamma": [0.9, 1.3], "sideWalls": ["cyclic"]}, TINY | {"periods": 8}, seed)
     summary = run_sweep(specs, tmp_path, workers=2, progress=False)
     assert summary.failed == [] and len(summary.done) == 2
     table = read_results(tmp_path)
@@ -44,8 +45,12 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
         assert np.allclose(line.locations[:, 0] + line.locations[::-1, 0], 10.0)
         assert abs(row["mass_drift"]) < 1e-10
         assert row["growth"]["signal"].startswith("v_z mode m = 2")
-        assert len(row["growth"]["period_rms"]) == 6
-        assert math.isfinite(row["growth_exponent"])
+        rms = row["growth"]["period_rms"]
+        assert len(rms) == 8
+        # Below the Floquet onset of m = 2 (1.556) the seeded mode decays,
+        # here fast enough on 12 x 12 to reach the solver's asymmetry floor.
+        assert rms[-1] < 0.1 * rms[0]
+        assert row["growth"]["stopped"] == "noise floor" or row["growth_exponent"] < 0
         # The VTU holds the full-precision mean flux of the last write.
         vtu = meshio.read(case / MEAN_FLOW_VTU)
         assert vtu.cells[0].data.shape == (144, 4)
@@ -56,6 +61,14 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
         assert len(manifest["solver"]["sha1"]) == 40 and manifest["revision"]
         assert manifest["parameters"]["Gamma"] == spec.point["Gamma"]
         assert manifest["seed"]["m"] == 2
+
+    # The report reads the same folder: theory onsets beside the simulations.
+    report = write_report(tmp_path, frames=3).read_text()
+    assert "| averaged theory, m = 1 | 1.118 |" in report
+    assert "| floquet theory, m = 1 | 1.183 |" in report
+    assert "vertical n pi c/H = 0.993" in report
+    for figure in ("amplitude.png", "growth.png", "wavenumber.png", "animation.gif"):
+        assert (tmp_path / figure).stat().st_size > 1000
 
 
 def _sweep_command(out: Path) -> list[str]:
