@@ -31,6 +31,7 @@ __all__ = [
     "mode_amplitude",
     "odd_part_amplitude",
     "per_period_rms",
+    "noise_floor",
     "fit_growth",
     "classify_history",
 ]
@@ -142,6 +143,42 @@ def per_period_rms(t: ArrayLike, amplitude: ArrayLike,
     return np.array(ends), np.array(rms)
 
 
+def noise_floor(rms: ArrayLike, minimum: float = 1e-9, flat: float = 3.0,
+                factor: float = 3.0) -> float:
+    """The level below which a per-period amplitude is the solver's, not the seed's.
+
+    Parameters
+    ----------
+    rms : array_like
+        Per-period RMS of the seeded mode (:func:`per_period_rms`).
+    minimum : float
+        The floor when the run shows none (about round-off of the probes).
+    flat : float
+        The last quarter of the run is a plateau when its largest value is
+        within this factor of its smallest ...
+    factor : float
+        ... and lies below a tenth of the first period's; the floor is then
+        ``factor`` times the plateau's median.
+
+    Notes
+    -----
+    The mirror symmetry (and, with cyclic sides, the uniformity in x) of the
+    base state is not exact in the discrete solver: round-off and the order
+    of its loops over the mesh feed every mode at a small, steady level (an
+    unseeded 32 x 32 no-slip run at Gamma = 1 levels off at 3.7e-6 in v_z).
+    A seeded mode that decays ends on that plateau; fitting into it would
+    turn the decay into a spurious zero exponent.
+    """
+    r = np.asarray(rms, dtype=float)
+    minimum = check_positive("minimum", minimum)
+    if r.size < 8:
+        return minimum
+    tail = r[-(r.size // 4):]
+    if tail.min() > 0 and tail.max() <= flat * tail.min() and tail.max() < 0.1 * r[0]:
+        return max(minimum, factor * float(np.median(tail)))
+    return minimum
+
+
 @dataclass(frozen=True)
 class GrowthFit:
     """A growth exponent fitted to per-period amplitudes.
@@ -150,9 +187,9 @@ class GrowthFit:
     ----------
     exponent : float
         Growth rate per unit time (the Floquet exponent's units); NaN when
-        fewer than three periods were usable.
+        fewer than two periods were usable.
     stderr : float
-        Its standard error from the least-squares fit.
+        Its standard error from the least-squares fit (NaN from two periods).
     residual : float
         RMS of the residual of ``ln rms`` about the fitted line: small for a
         clean exponential, large when the amplitude does something else.
@@ -181,7 +218,8 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
         From :func:`per_period_rms`.
     skip : int
         Periods left out at the start, while the seed turns into the
-        least stable Floquet mode.
+        least stable Floquet mode; fewer when the mode reaches ``floor``
+        too soon to leave three periods after them.
     cap : float
         The fit stops before the first period whose RMS exceeds ``cap``: the
         mode is no longer small and saturates.
@@ -210,19 +248,24 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
             break
     if not 0 < late <= 1:
         raise ParameterError("late", late, "0 < late <= 1")
-    first = max(skip, last - max(3, round(late * (last - skip))))
+    # A mode that reaches the floor within `skip` periods is still measured,
+    # from the earliest periods, rather than not at all.
+    if last - skip >= 3:
+        first = max(skip, last - max(3, round(late * (last - skip))))
+    else:
+        first = max(0, last - 3)
     use = slice(first, last)
     n = last - first
-    if n < 3:
+    if n < 2:
         logger.debug("growth fit: only %d usable period(s)", max(n, 0))
         return GrowthFit(math.nan, math.nan, math.nan, first + 1, last, stopped)
     tt, y = t[use], np.log(r[use])
     design = np.column_stack([np.ones(n), tt])
     coef, *_ = np.linalg.lstsq(design, y, rcond=None)
     res = y - design @ coef
-    dof = max(n - 2, 1)
-    s2 = float(res @ res) / dof
-    cov = s2 * np.linalg.inv(design.T @ design)
+    # Two periods give a slope but no error estimate.
+    cov = (float(res @ res) / (n - 2) * np.linalg.inv(design.T @ design) if n > 2
+           else np.full((2, 2), math.nan))
     return GrowthFit(exponent=float(coef[1]), stderr=float(math.sqrt(cov[1, 1])),
                      residual=float(np.sqrt(np.mean(res**2))), first_period=first + 1,
                      last_period=last, stopped=stopped)

@@ -22,6 +22,7 @@ from pyanalysis.growth import (
     classify_history,
     fit_growth,
     mode_amplitude,
+    noise_floor,
     odd_part_amplitude,
     per_period_rms,
 )
@@ -43,11 +44,7 @@ SKIP_PERIODS = 3
 LATE_SHARE = 0.5
 #: Growth by more than this over the first fitted period's RMS ends the fit.
 LINEAR_RANGE = 100.0
-#: The fit also ends where the amplitude falls to this (v_z, units g/omega):
-#: ten times the odd part that the solver's own round-off and mesh-order
-#: asymmetries build up unseeded (3.7e-6 at 32 x 32, Gamma = 1, no-slip, where
-#: it levels off within 4 periods), below which a decay is no longer the seed's.
-NOISE_FLOOR = 4e-5
+
 
 
 def growth_signal(run_dir: Path, seed: Seed | None, periodic: bool,
@@ -125,8 +122,9 @@ def measure_case(run_dir: Path, spec: CaseSpec | None = None) -> dict[str, Any]:
     signal, t, amplitude = growth_signal(run_dir, seed, periodic, L)
     ends, rms = per_period_rms(t, amplitude, period)
     start = rms[SKIP_PERIODS] if rms.size > SKIP_PERIODS else math.inf
-    cap = LINEAR_RANGE * start if math.isfinite(start) and start > NOISE_FLOOR else math.inf
-    fit = fit_growth(ends, rms, skip=SKIP_PERIODS, late=LATE_SHARE, cap=cap, floor=NOISE_FLOOR)
+    floor = noise_floor(rms)
+    cap = LINEAR_RANGE * start if math.isfinite(start) and start > floor else math.inf
+    fit = fit_growth(ends, rms, skip=SKIP_PERIODS, late=LATE_SHARE, cap=cap, floor=floor)
 
     windows = s["settling"]["windows"]
     mass = read_total_mass(run_dir)
@@ -148,6 +146,7 @@ def measure_case(run_dir: Path, spec: CaseSpec | None = None) -> dict[str, Any]:
         "growth_residual": fit.residual,
         "growth": {"signal": signal, "first_period": fit.first_period,
                    "last_period": fit.last_period, "stopped": fit.stopped,
+                   "noise_floor": floor,
                    "period_end_time": ends, "period_rms": rms},
         "probe_omega": s["probe"]["omega_over_drive"], "probe_amplitude": s["probe"]["amplitude"],
         "mach_max": s["mach"]["max"], "density_ratio": s["density_ratio"]["max"],

@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.growth import classify_history, fit_growth, mode_amplitude, odd_part_amplitude, per_period_rms
+from pyanalysis.growth import (
+    classify_history,
+    fit_growth,
+    mode_amplitude,
+    noise_floor,
+    odd_part_amplitude,
+    per_period_rms,
+)
 
 L = 10.0
 X = (np.arange(16) + 0.5) * L / 16
@@ -64,3 +71,15 @@ def test_history_kinds() -> None:
     assert classify_history([1.0, 1.02]) == "saturated"
     assert classify_history([1.0, 0.5]) == "decaying"
     assert classify_history([1.0]) == "unknown"
+
+
+def test_noise_floor_is_found_on_a_plateau_only() -> None:
+    ends = np.arange(1, 41) * 2 * math.pi
+    decaying = np.maximum(1e-3 * np.exp(-0.06 * ends), 2e-6 * (1 + 0.3 * np.sin(ends)))
+    floor = noise_floor(decaying)
+    assert 2e-6 < floor < 1e-5
+    fit = fit_growth(ends, decaying, skip=3, floor=floor)
+    assert fit.stopped == "noise floor"
+    assert fit.exponent == pytest.approx(-0.06, rel=1e-6)
+    # A growing mode has no plateau: the floor is the given minimum.
+    assert noise_floor(1e-4 * np.exp(0.01 * ends), minimum=1e-9) == 1e-9
