@@ -86,6 +86,9 @@ class OnsetSearch:
         Points proposed per round (the cases that can run at once).
     initial : int
         Points of the first, bracketing grid, ends included (>= 2).
+    digits : int
+        Decimals to which proposed points are rounded, so that they name
+        cases (and come back from a caller) exactly.
 
     Notes
     -----
@@ -101,6 +104,7 @@ class OnsetSearch:
     tolerance: float
     workers: int = 1
     initial: int = 3
+    digits: int = 6
     samples: dict[float, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -111,6 +115,11 @@ class OnsetSearch:
         self.tolerance = check_positive("tolerance", self.tolerance)
         self.workers = check_integer("workers", self.workers, 1)
         self.initial = check_integer("initial", self.initial, 2)
+        self.digits = check_integer("digits", self.digits, 0)
+        if 0.5 * 10.0 ** -self.digits >= self.tolerance:
+            raise ParameterError("tolerance", self.tolerance,
+                                 f"tolerance > {0.5 * 10.0 ** -self.digits:g}",
+                                 f"points are rounded to {self.digits} decimals")
         self._pending: list[float] = []
 
     def _bracket(self) -> tuple[float, float] | None:
@@ -143,20 +152,21 @@ class OnsetSearch:
             return []
         if len(self.samples) < self.initial:
             grid = np.linspace(self.low, self.high, self.initial)
-            points = [float(g) for g in grid if float(g) not in self.samples]
         else:
             lo, hi = self._bracket()  # type: ignore[misc]
             # Enough points to finish in this round, if fewer than workers do.
             needed = math.ceil((hi - lo) / (2 * self.tolerance)) - 1
             k = max(1, min(self.workers, needed))
-            points = [lo + (hi - lo) * i / (k + 1) for i in range(1, k + 1)]
-        self._pending = points
-        return list(points)
+            grid = np.array([lo + (hi - lo) * i / (k + 1) for i in range(1, k + 1)])
+        points = [round(float(g), self.digits) for g in grid]
+        self._pending = [g for g in dict.fromkeys(points) if g not in self.samples]
+        return list(self._pending)
 
     def record(self, gamma: float, exponent: float) -> None:
         """Store the exponent measured at ``gamma`` (NaN for a failed case)."""
-        self.samples[float(gamma)] = float(exponent)
-        self._pending = [g for g in self._pending if g != float(gamma)]
+        gamma = round(float(gamma), self.digits)
+        self.samples[gamma] = float(exponent)
+        self._pending = [g for g in self._pending if g != gamma]
 
     def result(self) -> OnsetEstimate:
         """The estimate; call when :attr:`done`."""

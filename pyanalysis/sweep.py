@@ -620,7 +620,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
     rows: dict[str, Any] = {}
     interrupted = False
     while not search.done:
-        gammas = [round(g, 6) for g in search.propose()]
+        gammas = search.propose()
         specs = plan_cases({"Gamma": gammas}, fixed, seed)
         summary = run_sweep(specs, out, workers=workers, processes=processes, progress=progress,
                             description={"onset_search": True, "fixed": fixed,

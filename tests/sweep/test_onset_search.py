@@ -77,3 +77,18 @@ def test_smooth_forced_flow_has_no_threshold() -> None:
     fit = bifurcation_fit(gamma, 0.2 + 0.1 * gamma)
     assert not fit.sharp
     assert fit.description.startswith("no sharp threshold")
+
+
+def test_rounded_proposals_come_back_exactly() -> None:
+    # A caller that names cases by the proposed values gets them back as given;
+    # a search whose every proposal is recorded ends (no endless k-section).
+    search = OnsetSearch(0.8, 1.6, 0.01, workers=2, initial=5)
+    rounds = 0
+    while not search.done:
+        gammas = search.propose()
+        assert all(g == round(g, 6) for g in gammas)
+        for g in gammas:
+            search.record(g, model_exponent(g))
+        rounds += 1
+        assert rounds < 20
+    assert abs(search.result().gamma_c - GAMMA_C) <= 0.01
