@@ -143,7 +143,7 @@ def per_period_rms(t: ArrayLike, amplitude: ArrayLike,
     return np.array(ends), np.array(rms)
 
 
-def noise_floor(rms: ArrayLike, minimum: float = 1e-9, flat: float = 3.0,
+def noise_floor(rms: ArrayLike, minimum: float = 1e-9, flat: float = 1.5,
                 factor: float = 3.0) -> float:
     """The level below which a per-period amplitude is the solver's, not the seed's.
 
@@ -154,28 +154,34 @@ def noise_floor(rms: ArrayLike, minimum: float = 1e-9, flat: float = 3.0,
     minimum : float
         The floor when the run shows none (about round-off of the probes).
     flat : float
-        The last quarter of the run is a plateau when its largest value is
-        within this factor of its smallest ...
+        The last quarter of the run is a plateau when the medians of its two
+        halves are within this factor of each other (no trend) ...
     factor : float
-        ... and lies below a tenth of the first period's; the floor is then
-        ``factor`` times the plateau's median.
+        ... and its median lies below a tenth of the first period's value;
+        the floor is then ``factor`` times that median.
 
     Notes
     -----
     The mirror symmetry (and, with cyclic sides, the uniformity in x) of the
     base state is not exact in the discrete solver: round-off and the order
     of its loops over the mesh feed every mode at a small, steady level (an
-    unseeded 32 x 32 no-slip run at Gamma = 1 levels off at 3.7e-6 in v_z).
-    A seeded mode that decays ends on that plateau; fitting into it would
-    turn the decay into a spurious zero exponent.
+    unseeded 32 x 32 no-slip run at Gamma = 1 levels off at 3.7e-6 in v_z),
+    which the runs show as a plateau, often with a pattern that repeats every
+    few periods.  A seeded mode that decays ends on it; fitting into it would
+    turn the decay into a spurious zero exponent.  Medians make the test
+    indifferent to the plateau's occasional spikes.
     """
     r = np.asarray(rms, dtype=float)
     minimum = check_positive("minimum", minimum)
     if r.size < 8:
         return minimum
     tail = r[-(r.size // 4):]
-    if tail.min() > 0 and tail.max() <= flat * tail.min() and tail.max() < 0.1 * r[0]:
-        return max(minimum, factor * float(np.median(tail)))
+    half = tail.size // 2
+    early, late = float(np.median(tail[:half])), float(np.median(tail[half:]))
+    level = float(np.median(tail))
+    if min(early, late) > 0 and max(early, late) <= flat * min(early, late) \
+            and level < 0.1 * r[0]:
+        return max(minimum, factor * level)
     return minimum
 
 

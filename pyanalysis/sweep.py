@@ -602,7 +602,8 @@ def run_sweep(specs: Iterable[CaseSpec], out: str | Path, workers: int = 1, proc
 
 def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: float,
                      tolerance: float, out: str | Path, workers: int = 1, processes: int = 1,
-                     initial: int = 3, progress: bool = False) -> dict[str, Any]:
+                     initial: int = 3, progress: bool = False,
+                     remeasure: bool = False) -> dict[str, Any]:
     """The simulated onset: :class:`pyanalysis.onset_search.OnsetSearch` driving sweeps.
 
     Each round's drive values run as a sweep in ``out`` (so the search
@@ -611,6 +612,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
     the estimate, every sample, the runs and cell-steps it cost, and the
     character of the bifurcation fitted to the A of the cases run
     (:func:`pyanalysis.onset_search.bifurcation_fit`, given four or more).
+    ``remeasure`` measures cases run before again (see :func:`run_sweep`).
     """
     from pyanalysis.onset_search import OnsetSearch, bifurcation_fit
 
@@ -624,7 +626,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
         specs = plan_cases({"Gamma": gammas}, fixed, seed)
         summary = run_sweep(specs, out, workers=workers, processes=processes, progress=progress,
                             description={"onset_search": True, "fixed": fixed,
-                                         "seed": seed.as_dict()})
+                                         "seed": seed.as_dict()}, remeasure=remeasure)
         rows |= summary.rows
         if summary.interrupted:
             interrupted = True

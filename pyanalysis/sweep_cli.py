@@ -78,6 +78,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument("--range", default="0.8:1.6", dest="gamma_range",
                    help="Gamma range searched, LOW:HIGH (default 0.8:1.6)")
     p.add_argument("--tol", type=float, default=0.01, help="half-width of the answer (default 0.01)")
+    p.add_argument("--remeasure", action="store_true",
+                   help="measure the cases run before again from their files")
     p.add_argument("--initial", type=int, default=5,
                    help="points of the bracketing grid, ends included (default 5)")
     _common(p)
@@ -218,7 +220,8 @@ def run_onset(args: argparse.Namespace, side: str) -> dict[str, Any]:
     _check_seed_sides(seed, [side])
     return run_onset_search(fixed, seed, low, high, args.tol, Path(args.out) / side,
                             workers=args.workers, processes=args.processes,
-                            initial=args.initial, progress=sys.stderr.isatty())
+                            initial=args.initial, progress=sys.stderr.isatty(),
+                            remeasure=args.remeasure)
 
 
 def _cmd_onset(args: argparse.Namespace) -> int:

@@ -116,9 +116,22 @@ def _by_side(cases: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
     return sides
 
 
+#: A fitted exponent counts towards a sign change only with a residual of
+#: ln(rms) below this (a clean exponential) ...
+MAX_FIT_RESIDUAL = 0.2
+#: ... and this many standard errors away from zero.
+SIGNIFICANCE = 2.0
+
+
+def _clean(row: dict[str, Any]) -> bool:
+    s, err, res = row["growth_exponent"], row["growth_stderr"], row["growth_residual"]
+    return (s is not None and err is not None and res is not None
+            and res <= MAX_FIT_RESIDUAL and abs(s) > SIGNIFICANCE * err)
+
+
 def _sign_change(rows: list[dict[str, Any]]) -> float | None:
-    """Where the sweep's growth exponents first turn from < 0 to >= 0 (linear interpolation)."""
-    pts = [(r["Gamma"], r["growth_exponent"]) for r in rows if r["growth_exponent"] is not None]
+    """Where the sweep's clean growth exponents first turn from < 0 to >= 0 (interpolated)."""
+    pts = [(r["Gamma"], r["growth_exponent"]) for r in rows if _clean(r)]
     for (g0, s0), (g1, s1) in zip(pts, pts[1:]):
         if s0 < 0 <= s1:
             return g0 + (g1 - g0) * (-s0) / (s1 - s0)
@@ -393,6 +406,11 @@ def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[s
                          f"a ratio of {above[-1]['A'] / below[0]['A']:.3g}.")
         crossing = _sign_change(rows)
         exps = [r["growth_exponent"] for r in rows if r["growth_exponent"] is not None]
+        unclear = [r["Gamma"] for r in rows if not _clean(r)]
+        if unclear:
+            lines.append(f"- {side}: exponents left out of the sign test (fit residual > "
+                         f"{MAX_FIT_RESIDUAL} or within {SIGNIFICANCE:g} standard errors of 0) "
+                         f"at Gamma = {', '.join(f'{g:.2f}' for g in unclear)}.")
         if crossing is None and exps:
             best = max((r for r in rows if r["growth_exponent"] is not None),
                        key=lambda r: r["growth_exponent"])
