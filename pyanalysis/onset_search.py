@@ -300,7 +300,7 @@ def bifurcation_fit(gamma: ArrayLike, amplitude: ArrayLike, gamma_c: float | Non
     relative_offset = max(offset, 0.0) / float(np.max(a2))
     sharp = slope > 0 and above >= 2 and relative_offset <= max_offset and residual <= max_residual
     numbers = (f"A^2 = {slope:.3g} (Gamma - {gc:.4f})_+ + {offset:.3g}, offset/max A^2 = "
-               f"{relative_offset:.2f}, relative residual {residual:.2f}")
+               f"{relative_offset:.2f}, relative residual {residual:.2g}")
     description = ("sharp threshold (supercritical-like): " if sharp
                    else "no sharp threshold: ") + numbers
     return BifurcationFit(gc, slope, offset, residual, sharp, description)

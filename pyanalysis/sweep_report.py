@@ -429,7 +429,13 @@ def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[s
                          f"{top['growth_exponent']:.2e} +- {top['growth_stderr']:.1e}, Floquet "
                          f"(m = {m}, max over q) {fq:.2e}.")
         rolls = [r for r in rows if r["q_rolls"]]
-        if rolls:
+        largest = max(max(r["A"] for r in other) for other in sides.values())
+        if max(r["A"] for r in rows) < 1e-2 * largest:
+            lines.append(f"- {side}: the mean flow is at most {max(r['A'] for r in rows):.2g}, "
+                         f"{largest / max(r['A'] for r in rows):.0f} times below the largest "
+                         "A of the other side walls: no circulation to speak of, and its "
+                         "roll count is that of a residue.")
+        elif rolls:
             qs = sorted({round(r["q_rolls"], 3) for r in rolls})
             lines.append(f"- {side}: roll wavenumbers pi rolls/L seen: {qs}; the theory's q_m is a "
                          f"vertical wavenumber (0.4 at Gamma = 1.2 for m = 1), as the paper compares.")
