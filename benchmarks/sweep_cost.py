@@ -30,7 +30,15 @@ from pathlib import Path
 
 from pyanalysis import jsonout
 from pyanalysis.seeding import Seed
-from pyanalysis.sweep import parse_mesh, parse_values, plan_cases, read_results, run_onset_search, run_sweep
+from pyanalysis.sweep import (
+    parse_mesh,
+    parse_value,
+    parse_values,
+    plan_cases,
+    read_results,
+    run_onset_search,
+    run_sweep,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -59,6 +67,8 @@ def main() -> None:
     parser.add_argument("--range", default="0.8:1.6", dest="gamma_range")
     parser.add_argument("--sides", default="noSlip")
     parser.add_argument("--tol", type=float, default=0.01)
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="a caseParameters entry for every case, e.g. R=100")
     parser.add_argument("--out", type=Path, default=Path("runs/bench-sweep-cost"))
     args = parser.parse_args()
     logging.basicConfig(level=logging.WARNING)
@@ -69,6 +79,9 @@ def main() -> None:
     fixed = {"nx": nx, "nz": nz, "periods": args.periods, "writeEvery": write_every,
              "averageFrom": write_every * max(1, round(args.periods / (3 * write_every))),
              "sideWalls": args.sides}
+    for item in args.set:
+        name, _, value = item.partition("=")
+        fixed[name] = parse_value(value)
     seed = Seed()
     if args.out.exists():
         shutil.rmtree(args.out)
@@ -101,7 +114,7 @@ def main() -> None:
 
     summary = {
         "mesh": args.mesh, "periods": args.periods, "range": [low, high], "tolerance": args.tol,
-        "sideWalls": args.sides,
+        "sideWalls": args.sides, "set": args.set,
         "uniform": {"step": args.tol, "runs": uniform_runs, "cell_steps": uniform_steps,
                     "wall_time_s": uniform_time, "gamma_c": uniform_gc},
         "uniform_every_other": {"step": 2 * args.tol, "runs": coarse_runs,
@@ -118,7 +131,7 @@ def main() -> None:
     jsonout.write(args.out / "results.json", summary)
 
     print(f"mesh {args.mesh}, {args.periods} periods, Gamma {low}..{high}, tolerance {args.tol}, "
-          f"side walls {args.sides}")
+          f"side walls {args.sides}, set {args.set}")
     print(f"{'method':<22}{'runs':>6}{'cell-steps':>14}{'wall s':>9}{'ratio':>8}  Gamma_c")
     print(f"{'uniform, step ' + format(args.tol, 'g'):<22}{uniform_runs:>6}"
           f"{uniform_steps:>14.4g}{uniform_time:>9.1f}{1:>8.3f}  "
