@@ -1,0 +1,348 @@
+"""Cost of vibratedBedFoam against Debian's icoFoam and rhoPimpleFoam, side by side.
+
+Physics: a lid-driven cavity, 10 x 10, lid speed 1, nu = 0.1 (Re = 100), run
+by all three solvers on the same mesh with the same fixed time step, step
+count and linear-solver tolerances (1e-10 absolute; relTol 0.01 before the
+final corrector, 0; U solved to 1e-10).  The compressible solvers see the
+same gas: P = 10 rho (vibratedBedFoam's T = 10, b = 0; rhoPimpleFoam's
+perfect gas with R T = 10 and a heat capacity so large that T stays at
+300 K: as isothermal as its energy equation allows, which it still solves).
+icoFoam is the incompressible floor of one PISO step; every solver takes two
+pressure correctors.  vibratedBedFoam also runs the paper's convection scene
+(Gamma = 1.2) at the same fixed step, its real load.
+
+Run:  .venv/bin/python benchmarks/solver_cost.py [--out runs/solver_cost] [--quick]
+
+Measures, written as ``solver_cost.md`` with date, machine and commit:
+
+- cost per cell-step of each solver at 64 x 64: callgrind instruction counts
+  (the difference between a 30- and a 10-step run, so start-up drops out;
+  repeatable under load) and CPU time (ExecutionTime between the first and
+  last step of a longer run); the ratios against icoFoam and rhoPimpleFoam;
+- where vibratedBedFoam's instructions go (callgrind, inclusive, by stage);
+- cost per step from 16^2 to 256^2 cells and its fitted exponent;
+- peak resident memory against cells, and its slope (bytes per cell);
+- the 2-rank MPI speed-up at 128^2 and 256^2 (the one measurement that uses
+  both cores; other users' load on the machine shows in it).
+
+One core except for the MPI runs; about ten minutes (``--quick``: two).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pyanalysis.foam import make_case
+from pyanalysis.foam.environment import environ_with_foam, require_solver
+from pyanalysis.study import provenance
+
+HEADER = "FoamFile { version 2.0; format ascii; class %s; object %s; }\n"
+SOLVERS = ("icoFoam", "rhoPimpleFoam subsonic", "rhoPimpleFoam transonic",
+           "vibratedBedFoam subsonic", "vibratedBedFoam transonic", "vibratedBedFoam scene")
+
+# Linear solvers, identical for every solver: a symmetric p matrix takes
+# PCG/DIC, an asymmetric one (transonic) PBiCGStab/DILU.
+P_SYMMETRIC = "solver PCG; preconditioner DIC;"
+P_ASYMMETRIC = "solver PBiCGStab; preconditioner DILU;"
+TOLERANCES = """
+    p      {{ {p} tolerance 1e-10; relTol 0.01; }}
+    pFinal {{ {p} tolerance 1e-10; relTol 0; }}
+    "(U|e|UFinal|eFinal)" {{ solver PBiCGStab; preconditioner DILU; tolerance 1e-10; relTol 0; }}
+    "(rho|rhoFinal)" {{ solver diagonal; }}
+"""
+
+
+def _write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+
+
+def _field(cls: str, name: str, dims: str, internal: str, lid: str, walls: str) -> str:
+    return (HEADER % (cls, name) + f"dimensions {dims};\ninternalField uniform {internal};\n"
+            f"boundaryField {{ movingWall {{ {lid} }} fixedWalls {{ {walls} }} "
+            "frontAndBack { type empty; } }\n")
+
+
+def _cavity(case: Path, solver: str, n: int, dt: float, steps: int) -> None:
+    """A lid-driven cavity for ``solver`` (a key of :data:`SOLVERS`), n x n cells."""
+    app, _, mode = solver.partition(" ")
+    transonic = mode == "transonic"
+    _write(case / "system" / "blockMeshDict", HEADER % ("dictionary", "blockMeshDict") + f"""
+vertices ((0 0 0) (10 0 0) (10 10 0) (0 10 0) (0 0 {10 / n}) (10 0 {10 / n}) (10 10 {10 / n})
+          (0 10 {10 / n}));
+blocks (hex (0 1 2 3 4 5 6 7) ({n} {n} 1) simpleGrading (1 1 1));
+boundary (
+    movingWall {{ type wall; faces ((3 7 6 2)); }}
+    fixedWalls {{ type wall; faces ((0 4 7 3) (2 6 5 1) (1 5 4 0)); }}
+    frontAndBack {{ type empty; faces ((0 3 2 1) (4 5 6 7)); }}
+);
+""")
+    _write(case / "system" / "controlDict", HEADER % ("dictionary", "controlDict") + f"""
+application {app}; startFrom startTime; startTime 0; stopAt endTime; endTime {dt * steps!r};
+deltaT {dt!r}; writeControl timeStep; writeInterval {steps}; purgeWrite 0; writeFormat binary;
+writePrecision 12; timeFormat general; timePrecision 12; runTimeModifiable false;
+""")
+    convection = {"icoFoam": "div(phi,U) Gauss linearUpwind grad(U);"}.get(
+        app, "div(phi,U) Gauss linearUpwind grad(U); div(phid,p) Gauss limitedLinear 1;"
+             " div(phi,e) Gauss upwind; div(phi,K) Gauss linear; div(phiv,p) Gauss linear;"
+             " div(U) Gauss linear; div(((rho*nuEff)*dev2(T(grad(U))))) Gauss linear;")
+    _write(case / "system" / "fvSchemes", HEADER % ("dictionary", "fvSchemes") + f"""
+ddtSchemes {{ default Euler; }} gradSchemes {{ default Gauss linear; }}
+divSchemes {{ default none; {convection} }}
+laplacianSchemes {{ default Gauss linear corrected; }}
+interpolationSchemes {{ default linear; }} snGradSchemes {{ default corrected; }}
+""")
+    p_solver = P_ASYMMETRIC if transonic else P_SYMMETRIC
+    algorithm = ("PISO { nCorrectors 2; nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }"
+                 if app == "icoFoam" else
+                 f"PIMPLE {{ momentumPredictor yes; transonic {'yes' if transonic else 'no'}; "
+                 "nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 0; }")
+    _write(case / "system" / "fvSolution", HEADER % ("dictionary", "fvSolution")
+           + "solvers {" + TOLERANCES.format(p=p_solver) + "}\n" + algorithm + "\n")
+    lid, wall = "type fixedValue; value uniform (1 0 0);", "type noSlip;"
+    zero_gradient = "type zeroGradient;"
+    _write(case / "0" / "U", _field("volVectorField", "U", "[0 1 -1 0 0 0 0]", "(0 0 0)", lid,
+                                    wall))
+    if app == "icoFoam":
+        _write(case / "constant" / "transportProperties",
+               HEADER % ("dictionary", "transportProperties") + "nu [0 2 -1 0 0 0 0] 0.1;\n")
+        _write(case / "0" / "p", _field("volScalarField", "p", "[0 2 -2 0 0 0 0]", "0",
+                                        zero_gradient, zero_gradient))
+    elif app == "rhoPimpleFoam":
+        # R = 8314.47/W J/(kg K): W makes R T = 10 at T = 300 K; Cp huge keeps T there.
+        _write(case / "constant" / "thermophysicalProperties",
+               HEADER % ("dictionary", "thermophysicalProperties") + """
+thermoType { type hePsiThermo; mixture pureMixture; transport const; thermo hConst;
+             equationOfState perfectGas; specie specie; energy sensibleInternalEnergy; }
+mixture { specie { molWeight 249434.1; } thermodynamics { Cp 1e12; Hf 0; }
+          transport { mu 0.1; Pr 1; } }
+""")
+        _write(case / "constant" / "turbulenceProperties",
+               HEADER % ("dictionary", "turbulenceProperties") + "simulationType laminar;\n")
+        _write(case / "0" / "p", _field("volScalarField", "p", "[1 -1 -2 0 0 0 0]", "10",
+                                        zero_gradient, zero_gradient))
+        _write(case / "0" / "T", _field("volScalarField", "T", "[0 0 0 1 0 0 0]", "300",
+                                        zero_gradient, zero_gradient))
+    else:
+        _write(case / "constant" / "granularProperties",
+               HEADER % ("dictionary", "granularProperties") + """
+T [0 2 -2 0 0 0 0] 10; b [-1 3 0 0 0 0 0] 0; nu [0 2 -1 0 0 0 0] 0.1; chi 0;
+g [0 1 -2 0 0 0 0] 0; omega [0 0 -1 0 0 0 0] 1; drive constant 0;
+""")
+        flux_pressure = "type fixedFluxPressure; value uniform 10;"
+        _write(case / "0" / "p", _field("volScalarField", "p", "[1 -1 -2 0 0 0 0]", "10",
+                                        flux_pressure, flux_pressure))
+        _write(case / "0" / "rho", _field("volScalarField", "rho", "[1 -3 0 0 0 0 0]", "1",
+                                          zero_gradient, zero_gradient))
+
+
+def _scene(case: Path, n: int, dt: float, steps: int) -> None:
+    """The convection scene from the template, at a fixed step."""
+    make_case(case, nx=n, nz=n, periods=dt * steps / (2 * math.pi), averageFrom=0,
+              writeEvery=1e6)
+    control = case / "system" / "controlDict"
+    text = control.read_text()
+    text = re.sub(r"^adjustTimeStep\s+yes;", "adjustTimeStep  no;", text, flags=re.M)
+    text = re.sub(r"^deltaT\s+.*;", f"deltaT          {dt!r};", text, flags=re.M)
+    text = re.sub(r"^endTime\s+.*;", f"endTime         {dt * steps!r};", text, flags=re.M)
+    # The per-step function objects are the scene's outputs, not the solver's cost.
+    text = text.replace("functions\n{", "functions\n{}\nunusedFunctions\n{", 1)
+    control.write_text(text)
+    shutil.copytree(case / "0.orig", case / "0")
+
+
+def make(case: Path, solver: str, n: int, dt: float, steps: int) -> Path:
+    """Make the benchmark case of ``solver`` and mesh it."""
+    if case.exists():
+        shutil.rmtree(case)
+    if solver == "vibratedBedFoam scene":
+        _scene(case, n, dt, steps)
+    else:
+        _cavity(case, solver, n, dt, steps)
+    subprocess.run(["blockMesh", "-case", str(case)], env=environ_with_foam(), check=True,
+                   capture_output=True)
+    return case
+
+
+def run(case: Path, prefix: list[str] | None = None, ranks: int = 1) -> dict[str, float]:
+    """Run the case's application; its CPU time between first and last step, and peak RSS."""
+    env = environ_with_foam()
+    app = re.search(r"^application\s+(\w+);", (case / "system" / "controlDict").read_text(),
+                    re.M).group(1)
+    command = (prefix or []) + [app, "-case", str(case)]
+    if ranks > 1:
+        command = ["mpirun", "-np", str(ranks)] + command + ["-parallel"]
+    log = case / f"log.{app}.{ranks}"
+    started = time.perf_counter()
+    with log.open("w") as out:
+        process = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT, env=env)
+        _, status, usage = os.wait4(process.pid, 0)
+    wall = time.perf_counter() - started
+    if status != 0:
+        raise RuntimeError(f"{' '.join(command)} failed: see {log}")
+    found = re.findall(r"^ExecutionTime = (\S+) s\s+ClockTime = (\S+) s", log.read_text(), re.M)
+    times = np.array(found, dtype=float)
+    steps = len(times)
+    return {"steps": steps, "cpu_per_step": (times[-1, 0] - times[0, 0]) / (steps - 1),
+            "clock_per_step": (times[-1, 1] - times[0, 1]) / (steps - 1), "wall": wall,
+            "max_rss_bytes": usage.ru_maxrss * 1024.0}
+
+
+def instructions(case: Path, out: Path) -> int:
+    """Total instructions (callgrind Ir) of one run of the case."""
+    profile = out / f"callgrind.{case.name}"
+    run(case, ["valgrind", "--tool=callgrind", f"--callgrind-out-file={profile}"])
+    summary = subprocess.run(["callgrind_annotate", str(profile)], capture_output=True,
+                             text=True, check=True).stdout
+    return int(re.search(r"^([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", summary, re.M)
+               .group(1).replace(",", ""))
+
+
+#: vibratedBedFoam's stages, by the functions that callgrind sees inclusive.
+STAGES = {
+    "pressure: linear solve (PBiCGStab)": r"Foam::PBiCGStab::solve",
+    "pressure: DILU preconditioner": r"Foam::DILUPreconditioner::precondition",
+    "momentum: linear solve": r"Foam::fvMatrix<Foam::Vector<double> >::solveSegregated",
+    "courant numbers": r"Foam::fvc::surfaceSum<double>",
+    "interpolation to faces (all)": r"Foam::fvc::interpolate<double>",
+    "gradient (linearUpwind)": r"Foam::fv::gaussGrad<Foam::Vector<double> >::calcGrad",
+    "laplacian assembly": r"Foam::fv::gaussLaplacianScheme<.*>::fvmLaplacian",
+    "bounds check": r"Foam::vibratedBed::checkBounded",
+    "write / function objects": r"Foam::Time::writeObject|Foam::functionObjectList::execute",
+}
+
+
+def profile(case: Path, out: Path) -> dict[str, float]:
+    """Share of vibratedBedFoam's instructions in each stage (inclusive)."""
+    run(case, ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out / 'callgrind.profile'}"])
+    text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
+                           str(out / "callgrind.profile")], capture_output=True, text=True,
+                          check=True).stdout
+    total = int(re.search(r"^([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", text, re.M)
+                .group(1).replace(",", ""))
+    lines = re.findall(r"^\s*([\d,]+) \(\s*[\d.]+%\)\s+\*?\s*\S*?:(.*)$", text, re.M)
+    shares = {}
+    for stage, pattern in STAGES.items():
+        counts = [int(c.replace(",", "")) for c, name in lines if re.match(pattern, name.strip())]
+        shares[stage] = max(counts) / total if counts else math.nan
+    (out / "profile_top.txt").write_text(text[:20000])
+    return shares
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("runs/solver_cost"))
+    parser.add_argument("--quick", action="store_true", help="smaller meshes and fewer steps")
+    args = parser.parse_args()
+    require_solver()
+    out = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    n0 = 32 if args.quick else 64
+    dt = 0.2 * 10 / n0  # flow Courant 0.2 at the lid, acoustic about 0.8
+    results: dict = {"meta": provenance() | {"load_average": os.getloadavg()[0]},
+                     "mesh": n0, "deltaT": dt}
+
+    # 1. Side by side: CPU per cell-step and instructions per cell-step
+    side = {}
+    for solver in SOLVERS:
+        name = solver.replace(" ", "_")
+        timed = run(make(out / name, solver, n0, dt, 200 if args.quick else 300))
+        counts = [instructions(make(out / f"{name}_{k}", solver, n0, dt, k), out)
+                  for k in (10, 30)]
+        side[solver] = timed | {"instructions_per_cell_step": (counts[1] - counts[0]) / 20 / n0**2,
+                                "cpu_per_cell_step": timed["cpu_per_step"] / n0**2}
+        print(f"{solver}: {side[solver]['instructions_per_cell_step']:.0f} Ir/cell-step, "
+              f"{1e9 * side[solver]['cpu_per_cell_step']:.0f} ns/cell-step", flush=True)
+    results["side_by_side"] = side
+
+    # 2. Where the time goes
+    results["profile"] = profile(make(out / "profile", "vibratedBedFoam scene", n0, dt, 30), out)
+
+    # 3. Growth with cells, memory
+    meshes = (16, 32, 64, 128) if args.quick else (16, 32, 64, 128, 256)
+    growth = {}
+    for n in meshes:
+        steps = max(20, int(400 * (16 / n) ** 2))
+        growth[n] = run(make(out / f"scene_{n}", "vibratedBedFoam scene", n, 0.2 * 10 / n, steps))
+    cells = np.array([n * n for n in meshes], dtype=float)
+    cpu = np.array([growth[n]["cpu_per_step"] for n in meshes])
+    rss = np.array([growth[n]["max_rss_bytes"] for n in meshes])
+    results["growth"] = {str(n): growth[n] for n in meshes}
+    big = cells >= 1024  # below that a step is dominated by fixed costs
+    results["exponent_per_step"] = float(np.polyfit(np.log(cells[big]), np.log(cpu[big]), 1)[0])
+    results["bytes_per_cell"] = float(np.polyfit(cells, rss, 1)[0])
+
+    # 4. MPI speed-up
+    mpi = {}
+    for n in (64, 128) if args.quick else (128, 256):
+        steps = 40 if n <= 128 else 20
+        serial = run(make(out / f"mpi_{n}", "vibratedBedFoam scene", n, 0.2 * 10 / n, steps))
+        subprocess.run(["decomposePar", "-case", str(out / f"mpi_{n}")], env=environ_with_foam(),
+                       check=True, capture_output=True)
+        parallel = run(out / f"mpi_{n}", ranks=2)
+        mpi[n] = {"serial_clock_per_step": serial["clock_per_step"],
+                  "parallel_clock_per_step": parallel["clock_per_step"],
+                  "serial_wall": serial["wall"], "parallel_wall": parallel["wall"],
+                  "speed_up": serial["clock_per_step"] / parallel["clock_per_step"]
+                  if parallel["clock_per_step"] > 0 else math.nan,
+                  "speed_up_wall": serial["wall"] / parallel["wall"]}
+    results["mpi"] = {str(n): v for n, v in mpi.items()}
+    results["meta"]["load_average_end"] = os.getloadavg()[0]
+
+    (out / "solver_cost.json").write_text(json.dumps(results, indent=1) + "\n")
+    (out / "solver_cost.md").write_text(markdown(results))
+    print(markdown(results))
+    return 0
+
+
+def markdown(r: dict) -> str:
+    """The results as the README's tables."""
+    m, side = r["meta"], r["side_by_side"]
+    ico, vbf = side["icoFoam"], side["vibratedBedFoam transonic"]
+    lines = [f"# Solver cost\n\n{m['date']}, {m['machine']}, commit {m['commit']}; load average "
+             f"{m['load_average']:.2f} at the start, {m['load_average_end']:.2f} at the end.\n",
+             f"Lid-driven cavity {r['mesh']} x {r['mesh']}, fixed deltaT = {r['deltaT']:.4g}, "
+             "two pressure correctors, tolerances 1e-10 (relTol 0.01 then 0).\n",
+             "| solver | instructions per cell-step | vs icoFoam | vs vibratedBedFoam transonic | "
+             "CPU ns per cell-step | vs icoFoam | peak RSS MB |", "|---|---|---|---|---|---|---|"]
+    for name, s in side.items():
+        lines.append(f"| {name} | {s['instructions_per_cell_step']:.0f} | "
+                     f"{s['instructions_per_cell_step'] / ico['instructions_per_cell_step']:.2f} | "
+                     f"{s['instructions_per_cell_step'] / vbf['instructions_per_cell_step']:.2f} | "
+                     f"{1e9 * s['cpu_per_cell_step']:.0f} | "
+                     f"{s['cpu_per_cell_step'] / ico['cpu_per_cell_step']:.2f} | "
+                     f"{s['max_rss_bytes'] / 1e6:.0f} |")
+    lines += ["", "Where vibratedBedFoam's instructions go (convection scene, callgrind, "
+              "inclusive; stages overlap):", "", "| stage | share |", "|---|---|"]
+    lines += [f"| {k} | {100 * v:.1f}% |" for k, v in r["profile"].items()]
+    lines += ["", f"Cost per step against cells (convection scene, flow Courant 0.2): fitted "
+              f"exponent {r['exponent_per_step']:.2f} (meshes of 1024 cells and more); peak "
+              f"memory grows by {r['bytes_per_cell']:.0f} bytes per cell.", "",
+              "| mesh | cells | CPU ms per step | ns per cell-step | peak RSS MB |",
+              "|---|---|---|---|---|"]
+    for n, g in r["growth"].items():
+        cells = int(n) ** 2
+        lines.append(f"| {n}x{n} | {cells} | {1e3 * g['cpu_per_step']:.2f} | "
+                     f"{1e9 * g['cpu_per_step'] / cells:.0f} | {g['max_rss_bytes'] / 1e6:.0f} |")
+    lines += ["", "| mesh | serial s per step | 2 ranks s per step | speed-up (per step) | "
+              "speed-up (whole run) |", "|---|---|---|---|---|"]
+    for n, v in r["mpi"].items():
+        lines.append(f"| {n}x{n} | {v['serial_clock_per_step']:.4f} | "
+                     f"{v['parallel_clock_per_step']:.4f} | {v['speed_up']:.2f} | "
+                     f"{v['speed_up_wall']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    sys.exit(main())

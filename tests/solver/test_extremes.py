@@ -1,0 +1,80 @@
+"""Hard cases end bounded or stop early with a named failure: never NaN, never a hang."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pyanalysis.extremes import (
+    EXTREME_CASES,
+    GROWTH_LIMIT,
+    MASS_TOLERANCE,
+    SLOW_CASES,
+    classify,
+    growth_ratio,
+    run_extreme,
+)
+
+#: How each case ends on this solver (benchmarks/extremes.py tabulates the
+#: numbers).  T = 0.1 empties the top of the box (scale height T/g = 0.1 in a
+#: box 10 high) until a cell's rho goes negative; b rho0 >= 0.9 overshoots
+#: b rho = 1 in the first fall of the uniform bed.
+EXPECTED = {
+    "Gamma 0": "bounded",
+    "Gamma 0.5": "bounded",
+    "Gamma 3.3": "bounded",
+    "Gamma 6": "bounded",
+    "R 0.1": "bounded",
+    "R 1000": "bounded",
+    "T 0.1": "named failure",
+    "T 100": "bounded",
+    "b rho0 0.5": "bounded",
+    "b rho0 0.9": "named failure",
+    "b rho0 0.99": "named failure",
+    "mesh 4x4": "bounded",
+    "Courant 10": "bounded",
+    "500 periods": "bounded",
+}
+
+
+def _case(name: str) -> pytest.param:
+    marks = [pytest.mark.slow] if name in SLOW_CASES else []
+    return pytest.param(name, marks=marks, id=name.replace(" ", "_"))
+
+
+@pytest.mark.parametrize("name", [_case(n) for n in EXTREME_CASES])
+def test_hard_case_ends_bounded_or_named(tmp_path: Path, name: str) -> None:
+    outcome = run_extreme(name, tmp_path, timeout=600 if name in SLOW_CASES else 120)
+    assert outcome.kind == EXPECTED[name], outcome.detail
+    if outcome.kind == "bounded":
+        m = outcome.measures
+        assert m["rho_min"] > 0 and math.isfinite(m["U_max"])
+        assert m["mass_deviation"] <= MASS_TOLERANCE
+        assert outcome.periods == pytest.approx(EXTREME_CASES[name]["periods"], rel=1e-6)
+    else:
+        # The solver's guard, naming what went wrong and when
+        assert "stopping at time" in outcome.detail
+
+
+def test_a_hang_is_stopped_at_the_timeout(tmp_path: Path) -> None:
+    outcome = run_extreme("T 100", tmp_path, timeout=1.0)
+    assert outcome.kind == "hang"
+    assert outcome.wall_s < 30
+
+
+def test_growth_ratio_and_classify_on_synthetic_records() -> None:
+    period = 2 * math.pi
+    t = np.linspace(0, 20 * period, 4001)
+    steady = 1 + 0.5 * np.sin(t) ** 2
+    assert growth_ratio(t, steady, period) == pytest.approx(1.0, abs=1e-3)
+    growing = steady * np.exp(0.05 * t)
+    assert growth_ratio(t, growing, period) > GROWTH_LIMIT
+    mass = np.ones(10)
+    assert classify(mass, np.ones(10), 1.0, True)[0] == "bounded"
+    assert classify(mass * (1 + 1e-8 * np.arange(10)), np.ones(10), 1.0, True)[0] == "unbounded"
+    assert classify(mass, np.full(10, -1e-3), 1.0, True)[0] == "unbounded"
+    assert classify(mass, np.ones(10), 1.0, False)[0] == "unbounded"
+    assert classify(mass, np.ones(10), 2.0, True)[0] == "unbounded"
