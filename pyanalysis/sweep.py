@@ -350,6 +350,40 @@ def _set_aside_unfinished_logs(case: Path) -> None:
             logger.info("%s: %s was cut short; the case continues", case.name, log.name)
 
 
+_TRAILER = b"// ****"
+
+
+def _complete(time_dir: Path, previous: Path | None) -> bool:
+    """Whether a written time folder is whole: every file of the previous write, each
+    ending with OpenFOAM's closing line (a kill during the write leaves one short)."""
+    files = [f for f in time_dir.rglob("*") if f.is_file()]
+    if previous is not None:
+        names = {f.relative_to(time_dir) for f in files}
+        if any(f.relative_to(previous) not in names for f in previous.rglob("*") if f.is_file()):
+            return False
+    for f in files:
+        with f.open("rb") as handle:
+            handle.seek(max(0, f.stat().st_size - 200))
+            if _TRAILER not in handle.read():
+                return False
+    return bool(files)
+
+
+def _drop_incomplete_write(case: Path) -> None:
+    """Remove the latest time folder (serial, and of each processor) if it is not whole."""
+    from pyanalysis.foam import list_times
+
+    for folder in [case, *sorted(case.glob("processor*"))]:
+        times = [t for t in list_times(folder) if float(t) > 0]
+        if not times:
+            continue
+        latest = folder / times[-1]
+        previous = folder / times[-2] if len(times) > 1 else None
+        if not _complete(latest, previous):
+            logger.warning("%s: removing the half-written time %s", case.name, latest.name)
+            shutil.rmtree(latest)
+
+
 def _resume(case: Path) -> None:
     pid_file = case / _PID_FILE
     if pid_file.is_file():
@@ -359,6 +393,12 @@ def _resume(case: Path) -> None:
                            case.name, pid)
             _stop_group(pid)
         pid_file.unlink()
+    if (case / "log.vibratedBedFoam").is_file():
+        with (case / "log.vibratedBedFoam").open("rb") as f:
+            f.seek(max(0, (case / "log.vibratedBedFoam").stat().st_size - 200))
+            finished = b"\nEnd" in f.read()
+        if not finished:
+            _drop_incomplete_write(case)
     _set_aside_unfinished_logs(case)
 
 

@@ -108,7 +108,9 @@ def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path) 
         os.killpg(pid, 0)
     done_log = first / "log.vibratedBedFoam"
     stamp = done_log.stat().st_mtime_ns
-    written = float(list_times(second)[-1])
+    # The last write may have been cut short by the kill: the resumed run
+    # starts from the latest whole one, at most the last write.
+    times = [float(t) for t in list_times(second)]
 
     rerun = subprocess.run(_sweep_command(out), cwd=PROJECT_DIR, capture_output=True,
                            text=True, timeout=300)
@@ -121,7 +123,7 @@ def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path) 
     assert (second / "log.vibratedBedFoam.interrupted-1").is_file()
     resumed = (second / "log.vibratedBedFoam").read_text()
     first_step = float(resumed.split("\nTime = ", 1)[1].split()[0])
-    assert written < first_step < written + 1.0
+    assert times[-2] < first_step < times[-1] + 1.0
     mass = read_total_mass(second)
     assert np.all(np.diff(mass.time) > 0)
     assert mass.time[-1] == pytest.approx(16 * 2 * math.pi)

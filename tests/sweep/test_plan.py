@@ -59,3 +59,22 @@ def test_velocity_mode_seed_is_divergence_free() -> None:
     assert np.max(np.abs(div[1:-1, 1:-1])) < 1e-3 * np.max(np.abs(ux)) * nx / L
     with pytest.raises(ParameterError, match="seed amplitude"):
         Seed(field="rho", amplitude=1.5)
+
+
+def test_resume_drops_a_half_written_time_only(tmp_path) -> None:
+    from pyanalysis.sweep import _drop_incomplete_write
+
+    trailer = "\n// ************************************************************************* //\n"
+    for time, files in (("0", {"U": trailer}), ("1", {"U": trailer, "rho": trailer}),
+                        ("2", {"U": trailer, "rho": trailer}), ("3", {"U": trailer, "rho": "(1 2"})):
+        (tmp_path / time).mkdir()
+        for name, text in files.items():
+            (tmp_path / time / name).write_text("internalField" + text)
+    _drop_incomplete_write(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["0", "1", "2"]
+    # A whole latest write stays; one missing a field of the write before goes.
+    _drop_incomplete_write(tmp_path)
+    assert (tmp_path / "2").is_dir()
+    (tmp_path / "2" / "rho").unlink()
+    _drop_incomplete_write(tmp_path)
+    assert not (tmp_path / "2").exists() and (tmp_path / "1").is_dir()
