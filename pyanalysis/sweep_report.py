@@ -360,7 +360,8 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
             character[side] = bifurcation_fit([r["Gamma"] for r in rows],
                                               [r["A"] for r in rows]).description
     for o in onset_runs:
-        md.append(f"| simulation bisection, {o['sideWalls']} | {_fmt(o['gamma_c'], '.3f')} | "
+        mesh = f"{o['fixed'].get('nx', '?')}x{o['fixed'].get('nz', '?')}"
+        md.append(f"| simulation bisection, {o['sideWalls']}, {mesh} | {_fmt(o['gamma_c'], '.3f')} | "
                   f"{o['message']}; {o['evaluations']} runs, {o['cell_steps']:.3g} cell-steps |")
     md += ["", "## Character of the bifurcation (A^2 against Gamma)", ""]
     md += [f"- {side}: {text}" for side, text in character.items()]
@@ -447,5 +448,6 @@ def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[s
                          f"Floquet {gc:.3f} and averaged "
                          f"{theory[f'averaged m={m}']['gamma_c']:.3f} (m = {m}).")
         else:
-            lines.append(f"- bisection, {o['sideWalls']}: {o['message']}.")
+            lines.append(f"- bisection, {o['sideWalls']}, {o['fixed'].get('nx')}x"
+                         f"{o['fixed'].get('nz')}: {o['message']}.")
     return lines
