@@ -23,7 +23,13 @@ surfaceScalarField phiHbyA
 // Wall pressure gradients that make the wall mass flux vanish
 constrainPressure(p, rho, U, phiHbyA, rhorAUf);
 
-fvScalarMatrix pDDtEqn(fvc::ddt(rho) + psi*correction(fvm::ddt(p)));
+// rho(P) linearised about the latest P: with b > 0 its slope drho/dP is
+// smaller than rho/P by (1 - b rho), and using rho/P there would let the
+// density overshoot 1/b in a strong compression.
+fvScalarMatrix pDDtEqn
+(
+    fvc::ddt(rho) + bed.drhodp(rho)*correction(fvm::ddt(p))
+);
 
 if (pimple.transonic())
 {

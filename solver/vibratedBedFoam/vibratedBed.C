@@ -124,6 +124,13 @@ Foam::vibratedBed::psi(const volScalarField& rho) const
 
 
 Foam::tmp<Foam::volScalarField>
+Foam::vibratedBed::drhodp(const volScalarField& rho) const
+{
+    return sqr(1 - b_*rho)/T_;
+}
+
+
+Foam::tmp<Foam::volScalarField>
 Foam::vibratedBed::c(const volScalarField& rho) const
 {
     return sqrt(T_)/(1 - b_*rho);

@@ -108,6 +108,10 @@ public:
         //- Compressibility rho/P = (1 - b rho)/T, so that rho = psi P
         tmp<volScalarField> psi(const volScalarField& rho) const;
 
+        //- Its derivative drho/dP = (1 - b rho)^2/T, which linearises the
+        //  closure about the latest pressure
+        tmp<volScalarField> drhodp(const volScalarField& rho) const;
+
         //- Sound speed, sqrt(dP/drho) = sqrt(T)/(1 - b rho)
         tmp<volScalarField> c(const volScalarField& rho) const;
 

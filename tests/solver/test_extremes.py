@@ -20,8 +20,9 @@ from pyanalysis.extremes import (
 
 #: How each case ends on this solver (benchmarks/extremes.py tabulates the
 #: numbers).  T = 0.1 empties the top of the box (scale height T/g = 0.1 in a
-#: box 10 high) until a cell's rho goes negative; b rho0 >= 0.9 overshoots
-#: b rho = 1 in the first fall of the uniform bed.
+#: box 10 high) until a cell's rho goes negative.  b rho0 up to 0.99 stays
+#: below b rho = 1 since the pressure equation linearises the closure with
+#: its slope drho/dP (with rho/P instead it overshot 1/b in the first fall).
 EXPECTED = {
     "Gamma 0": "bounded",
     "Gamma 0.5": "bounded",
@@ -32,8 +33,8 @@ EXPECTED = {
     "T 0.1": "named failure",
     "T 100": "bounded",
     "b rho0 0.5": "bounded",
-    "b rho0 0.9": "named failure",
-    "b rho0 0.99": "named failure",
+    "b rho0 0.9": "bounded",
+    "b rho0 0.99": "bounded",
     "mesh 4x4": "bounded",
     "Courant 10": "bounded",
     "500 periods": "bounded",
