@@ -54,16 +54,20 @@ class Preset:
     nCorrectors: int
 
 
-#: The presets, from the speed-accuracy study of the paper's scenes (Gamma =
-#: 0.9 and 1.2, R = T = 10, 10 x 10 box); ``balanced`` is the template's default.
+#: The presets, chosen from the speed-accuracy study of the paper's scenes
+#: (Gamma = 0.9 and 1.2, R = T = 10, 10 x 10 box; runs/study/study.md).
+#: ``balanced`` takes the template's mesh at twice its Courant limits, which
+#: cost 1.5 times less for errors of the same size; a limit of 4 (acoustic
+#: 16) stopped with rho <= 0 on that mesh, so 1 (acoustic 4) keeps a factor
+#: four in hand.  The cap of 10 steps per period never binds on these meshes.
 PRESETS: dict[str, Preset] = {
     "fast": Preset(cells_per_length=3.2, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                    convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                    formulation="transonic", nCorrectors=2),
-    "balanced": Preset(cells_per_length=6.4, maxCo=0.5, maxAcousticCo=2.0, samplesPerPeriod=100,
+    "balanced": Preset(cells_per_length=6.4, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                        convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                        formulation="transonic", nCorrectors=2),
-    "accurate": Preset(cells_per_length=12.8, maxCo=0.5, maxAcousticCo=2.0, samplesPerPeriod=100,
+    "accurate": Preset(cells_per_length=12.8, maxCo=0.5, maxAcousticCo=2.0, samplesPerPeriod=10,
                        convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                        formulation="transonic", nCorrectors=2),
 }

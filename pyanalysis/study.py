@@ -70,9 +70,14 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-#: The numerics that each variation departs from: the balanced preset, with
-#: the time-step cap loose enough that only the Courant limits set the step.
-BASE_NUMERICS: dict[str, Any] = preset_parameters("balanced") | {"samplesPerPeriod": 5}
+#: The numerics that each variation departs from: the template's (64 x 64,
+#: Courant limits 0.5 and 2, linearUpwind, limitedLinear, transonic, two
+#: correctors), with the time-step cap loose enough that only the Courant
+#: limits set the step.
+BASE_NUMERICS: dict[str, Any] = {
+    "nx": 64, "nz": 64, "maxCo": 0.5, "maxAcousticCo": 2.0, "samplesPerPeriod": 5,
+    "convectionScheme": "linearUpwind", "faceDensityScheme": "limitedLinear",
+    "formulation": "transonic", "nCorrectors": 2}
 
 #: Outputs compared against the reference, with the kind of error of each.
 OUTPUTS: dict[str, str] = {
