@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pyanalysis.foam import list_times, make_case, read_field, read_total_mass, run_case
+from pyanalysis.foam import list_times, make_case, read_cells, read_field, read_total_mass, run_case
 
 from casetools import replace_in
 
@@ -40,3 +40,18 @@ def test_two_ranks_agree_with_the_serial_run(tmp_path: Path) -> None:
     scale = np.abs(results[1]["U"]).max()
     assert np.abs(results[2]["U"] - results[1]["U"]).max() < 1e-6 * scale
     assert np.abs(results[2]["rho"] / results[1]["rho"] - 1).max() < 1e-6
+
+
+def test_pyvista_reads_serial_and_decomposed_cases_alike(tmp_path: Path) -> None:
+    """pyvista's reader (float32) gives the full-precision fields, decomposed or not."""
+    case = make_case(tmp_path / "np2", **SCENE)
+    run_case(case, processes=2)
+    last = list_times(case)[-1]
+    exact = read_field(case, last, "U")
+    scale = np.abs(exact).max()
+    for decomposed in (False, True):
+        cells = read_cells(case, float(last), decomposed=decomposed)
+        # Match cells by their centres: a decomposed case orders them by rank.
+        order = np.lexsort((cells["C"][:, 0], cells["C"][:, 2]))
+        assert cells["U"].dtype == np.float32
+        assert np.abs(cells["U"][order] - exact).max() < 1e-6 * scale
