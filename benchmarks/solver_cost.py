@@ -21,8 +21,9 @@ Measures, written as ``solver_cost.md`` with date, machine and commit:
   last step of a longer run); the ratios against icoFoam and rhoPimpleFoam;
 - where vibratedBedFoam's instructions go (callgrind, inclusive, by stage);
 - cost per step from 16^2 to 256^2 cells and its fitted exponent;
-- peak resident memory against cells, and its slope (bytes per cell);
-- the 2-rank MPI speed-up at 128^2 and 256^2 (the one measurement that uses
+- peak resident memory at 128^2 to 512^2 cells, and its slope (bytes per cell);
+- the 2-rank MPI speed-up at 128^2 and 256^2, from the wall time of the
+  extra steps of a long run over a short one (the one measurement that uses
   both cores; other users' load on the machine shows in it).
 
 One core except for the MPI runs; about ten minutes (``--quick``: two).
@@ -175,9 +176,15 @@ def make(case: Path, solver: str, n: int, dt: float, steps: int) -> Path:
     return case
 
 
-def run(case: Path, prefix: list[str] | None = None, ranks: int = 1) -> dict[str, float]:
+#: Open MPI's shared-memory transport, forced: Debian's default choice of
+#: transport made 2 ranks slower than 1 on this machine.
+SHARED_MEMORY = {"OMPI_MCA_pml": "ob1", "OMPI_MCA_btl": "self,vader"}
+
+
+def run(case: Path, prefix: list[str] | None = None, ranks: int = 1,
+        extra_env: dict[str, str] | None = None) -> dict[str, float]:
     """Run the case's application; its CPU time between first and last step, and peak RSS."""
-    env = environ_with_foam()
+    env = environ_with_foam() | (extra_env or {})
     app = re.search(r"^application\s+(\w+);", (case / "system" / "controlDict").read_text(),
                     re.M).group(1)
     command = (prefix or []) + [app, "-case", str(case)]
@@ -209,34 +216,71 @@ def instructions(case: Path, out: Path) -> int:
                .group(1).replace(",", ""))
 
 
-#: vibratedBedFoam's stages, by the functions that callgrind sees inclusive.
+#: vibratedBedFoam's stages: callgrind's inclusive counts of the solver's
+#: include files (attributed as "file:main") and of the library calls in them.
 STAGES = {
-    "pressure: linear solve (PBiCGStab)": r"Foam::PBiCGStab::solve",
-    "pressure: DILU preconditioner": r"Foam::DILUPreconditioner::precondition",
-    "momentum: linear solve": r"Foam::fvMatrix<Foam::Vector<double> >::solveSegregated",
-    "courant numbers": r"Foam::fvc::surfaceSum<double>",
-    "interpolation to faces (all)": r"Foam::fvc::interpolate<double>",
-    "gradient (linearUpwind)": r"Foam::fv::gaussGrad<Foam::Vector<double> >::calcGrad",
-    "laplacian assembly": r"Foam::fv::gaussLaplacianScheme<.*>::fvmLaplacian",
-    "bounds check": r"Foam::vibratedBed::checkBounded",
-    "write / function objects": r"Foam::Time::writeObject|Foam::functionObjectList::execute",
+    "pressure equation (pEqn.H), all": r"pEqn\.H:main$",
+    "  of which the scalar linear solves (p)": r"Foam::fvMatrix<double>::solveSegregated\(",
+    "momentum (UEqn.H), all": r"UEqn\.H:main$",
+    "  of which the U linear solve": r"Foam::fvMatrix<Foam::Vector<double> >::solveSegregated\(",
+    "continuity (rhoEqn.H)": r"rhoEqn\.H:main$",
+    "closure P(rho), psi(rho) (closure.H)": r"closure\.H:main$",
+    "Courant numbers (courantNo.H)": r"courantNo\.H:main$",
+    "across the stages: fvc::reconstruct": r"fvcReconstruct\.C:Foam::tmp",
+    "across the stages: bounds check (checkBounded)": r"Foam::vibratedBed::checkBounded",
+    "across the stages: heap allocation (malloc)": r"malloc\.c:malloc$",
 }
+#: The stages that do not overlap, which with the rest make up a step.
+TOP_LEVEL = ("pressure equation (pEqn.H), all", "momentum (UEqn.H), all", "continuity (rhoEqn.H)",
+             "closure P(rho), psi(rho) (closure.H)", "Courant numbers (courantNo.H)")
 
 
-def profile(case: Path, out: Path) -> dict[str, float]:
-    """Share of vibratedBedFoam's instructions in each stage (inclusive)."""
-    run(case, ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out / 'callgrind.profile'}"])
+def _inclusive(profile: Path) -> tuple[int, dict[str, int]]:
+    """Total instructions and each stage's (largest matching) inclusive count."""
     text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
-                           str(out / "callgrind.profile")], capture_output=True, text=True,
-                          check=True).stdout
+                           str(profile)], capture_output=True, text=True, check=True).stdout
     total = int(re.search(r"^([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", text, re.M)
                 .group(1).replace(",", ""))
-    lines = re.findall(r"^\s*([\d,]+) \(\s*[\d.]+%\)\s+\*?\s*\S*?:(.*)$", text, re.M)
-    shares = {}
+    lines = re.findall(r"^\s*([\d,]+) \(\s*[\d.]+%\)\s+(\S.*?)(?: \[\S+\])?$", text, re.M)
+    stages = {}
     for stage, pattern in STAGES.items():
-        counts = [int(c.replace(",", "")) for c, name in lines if re.match(pattern, name.strip())]
-        shares[stage] = max(counts) / total if counts else math.nan
-    (out / "profile_top.txt").write_text(text[:20000])
+        counts = [int(c.replace(",", "")) for c, label in lines if re.search(pattern, label)]
+        stages[stage] = max(counts, default=0)
+    return total, stages
+
+
+def outside_linear_solvers(short: Path, long: Path, cell_steps: float) -> float:
+    """Instructions per cell-step spent outside the linear solvers (assembly and the rest).
+
+    The linear solvers' work depends on how hard each solver's pressure
+    equation is to converge, the rest on the algorithm's assembly.
+    """
+    solves = (STAGES["  of which the scalar linear solves (p)"],
+              STAGES["  of which the U linear solve"])
+    counts = []
+    for profile_file in (short, long):
+        text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
+                               str(profile_file)], capture_output=True, text=True,
+                              check=True).stdout
+        total = int(re.search(r"^([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", text, re.M)
+                    .group(1).replace(",", ""))
+        lines = re.findall(r"^\s*([\d,]+) \(\s*[\d.]+%\)\s+(\S.*?)(?: \[\S+\])?$", text, re.M)
+        solved = sum(max((int(c.replace(",", "")) for c, label in lines
+                          if re.search(pattern, label)), default=0) for pattern in solves)
+        counts.append(total - solved)
+    return (counts[1] - counts[0]) / cell_steps
+
+
+def profile(short: Path, long: Path) -> dict[str, float]:
+    """Share of each stage in the instructions of the extra steps of ``long`` over ``short``.
+
+    The difference of two runs that differ only in their step count removes
+    the start-up (reading the mesh, loading libraries) from the profile.
+    """
+    (t0, s0), (t1, s1) = _inclusive(short), _inclusive(long)
+    shares = {stage: (s1[stage] - s0[stage]) / (t1 - t0) for stage in STAGES}
+    shares["rest of the step (time loop, PIMPLE control, field algebra in main)"] = 1 - sum(
+        shares[stage] for stage in TOP_LEVEL)
     return shares
 
 
@@ -244,9 +288,24 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("runs/solver_cost"))
     parser.add_argument("--quick", action="store_true", help="smaller meshes and fewer steps")
+    parser.add_argument("--report", action="store_true",
+                        help="rewrite solver_cost.md from a finished run's json and profiles")
     args = parser.parse_args()
     require_solver()
     out = args.out.resolve()
+    if args.report:
+        results = json.loads((out / "solver_cost.json").read_text())
+        n0 = results["mesh"]
+        for solver, entry in results["side_by_side"].items():
+            name = solver.replace(" ", "_")
+            entry["outside_linear_solvers_per_cell_step"] = outside_linear_solvers(
+                out / f"callgrind.{name}_10", out / f"callgrind.{name}_30", 20 * n0**2)
+        results["profile"] = profile(out / "callgrind.vibratedBedFoam_scene_10",
+                                     out / "callgrind.vibratedBedFoam_scene_30")
+        (out / "solver_cost.json").write_text(json.dumps(results, indent=1) + "\n")
+        (out / "solver_cost.md").write_text(markdown(results))
+        print(markdown(results))
+        return 0
     out.mkdir(parents=True, exist_ok=True)
     n0 = 32 if args.quick else 64
     dt = 0.2 * 10 / n0  # flow Courant 0.2 at the lid, acoustic about 0.8
@@ -265,38 +324,53 @@ def main() -> int:
         print(f"{solver}: {side[solver]['instructions_per_cell_step']:.0f} Ir/cell-step, "
               f"{1e9 * side[solver]['cpu_per_cell_step']:.0f} ns/cell-step", flush=True)
     results["side_by_side"] = side
+    for solver in SOLVERS:
+        name = solver.replace(" ", "_")
+        side[solver]["outside_linear_solvers_per_cell_step"] = outside_linear_solvers(
+            out / f"callgrind.{name}_10", out / f"callgrind.{name}_30", 20 * n0**2)
 
-    # 2. Where the time goes
-    results["profile"] = profile(make(out / "profile", "vibratedBedFoam scene", n0, dt, 30), out)
+    # 2. Where the time goes: the scene's two callgrind runs of part 1
+    results["profile"] = profile(out / "callgrind.vibratedBedFoam_scene_10",
+                                 out / "callgrind.vibratedBedFoam_scene_30")
 
-    # 3. Growth with cells, memory
+    # 3. Growth with cells; memory above the start-up plateau (the solver's
+    # peak RSS is set by loading libraries up to some 16k cells)
     meshes = (16, 32, 64, 128) if args.quick else (16, 32, 64, 128, 256)
     growth = {}
     for n in meshes:
         steps = max(20, int(400 * (16 / n) ** 2))
         growth[n] = run(make(out / f"scene_{n}", "vibratedBedFoam scene", n, 0.2 * 10 / n, steps))
+    memory_meshes = (64, 128, 256) if args.quick else (128, 256, 512)
+    memory = {n: growth[n]["max_rss_bytes"] if n in growth else
+              run(make(out / f"scene_{n}", "vibratedBedFoam scene", n, 0.2 * 10 / n, 3))
+              ["max_rss_bytes"] for n in memory_meshes}
     cells = np.array([n * n for n in meshes], dtype=float)
     cpu = np.array([growth[n]["cpu_per_step"] for n in meshes])
-    rss = np.array([growth[n]["max_rss_bytes"] for n in meshes])
     results["growth"] = {str(n): growth[n] for n in meshes}
+    results["memory"] = {str(n): v for n, v in memory.items()}
     big = cells >= 1024  # below that a step is dominated by fixed costs
     results["exponent_per_step"] = float(np.polyfit(np.log(cells[big]), np.log(cpu[big]), 1)[0])
-    results["bytes_per_cell"] = float(np.polyfit(cells, rss, 1)[0])
+    results["bytes_per_cell"] = float(np.polyfit([n * n for n in memory], list(memory.values()),
+                                                 1)[0])
 
-    # 4. MPI speed-up
+    # 4. MPI speed-up: wall time of the extra steps of a long run over a short
+    # one, serial and on 2 ranks, so that start-up and decomposition drop out
     mpi = {}
     for n in (64, 128) if args.quick else (128, 256):
-        steps = 40 if n <= 128 else 20
-        serial = run(make(out / f"mpi_{n}", "vibratedBedFoam scene", n, 0.2 * 10 / n, steps))
-        subprocess.run(["decomposePar", "-case", str(out / f"mpi_{n}")], env=environ_with_foam(),
-                       check=True, capture_output=True)
-        parallel = run(out / f"mpi_{n}", ranks=2)
-        mpi[n] = {"serial_clock_per_step": serial["clock_per_step"],
-                  "parallel_clock_per_step": parallel["clock_per_step"],
-                  "serial_wall": serial["wall"], "parallel_wall": parallel["wall"],
-                  "speed_up": serial["clock_per_step"] / parallel["clock_per_step"]
-                  if parallel["clock_per_step"] > 0 else math.nan,
-                  "speed_up_wall": serial["wall"] / parallel["wall"]}
+        short, long = (20, 100) if n <= 128 else (10, 50)
+        walls = {}
+        for steps in (short, long):
+            case = make(out / f"mpi_{n}_{steps}", "vibratedBedFoam scene", n, 0.2 * 10 / n, steps)
+            walls["serial", steps] = run(case)["wall"]
+            subprocess.run(["decomposePar", "-force", "-case", str(case)],
+                           env=environ_with_foam(), check=True, capture_output=True)
+            walls["2 ranks", steps] = run(case, ranks=2)["wall"]
+            walls["2 ranks, shared memory", steps] = run(case, ranks=2,
+                                                         extra_env=SHARED_MEMORY)["wall"]
+        per_step = {how: (walls[how, long] - walls[how, short]) / (long - short)
+                    for how, _ in walls}
+        mpi[n] = {"s_per_step": per_step,
+                  "speed_up": {how: per_step["serial"] / t for how, t in per_step.items()}}
     results["mpi"] = {str(n): v for n, v in mpi.items()}
     results["meta"]["load_average_end"] = os.getloadavg()[0]
 
@@ -315,32 +389,40 @@ def markdown(r: dict) -> str:
              f"Lid-driven cavity {r['mesh']} x {r['mesh']}, fixed deltaT = {r['deltaT']:.4g}, "
              "two pressure correctors, tolerances 1e-10 (relTol 0.01 then 0).\n",
              "| solver | instructions per cell-step | vs icoFoam | vs vibratedBedFoam transonic | "
-             "CPU ns per cell-step | vs icoFoam | peak RSS MB |", "|---|---|---|---|---|---|---|"]
+             "outside the linear solvers | vs icoFoam | CPU ns per cell-step | vs icoFoam | "
+             "peak RSS MB |", "|---|---|---|---|---|---|---|---|---|"]
     for name, s in side.items():
+        outside = s["outside_linear_solvers_per_cell_step"]
         lines.append(f"| {name} | {s['instructions_per_cell_step']:.0f} | "
                      f"{s['instructions_per_cell_step'] / ico['instructions_per_cell_step']:.2f} | "
                      f"{s['instructions_per_cell_step'] / vbf['instructions_per_cell_step']:.2f} | "
+                     f"{outside:.0f} | "
+                     f"{outside / ico['outside_linear_solvers_per_cell_step']:.2f} | "
                      f"{1e9 * s['cpu_per_cell_step']:.0f} | "
                      f"{s['cpu_per_cell_step'] / ico['cpu_per_cell_step']:.2f} | "
                      f"{s['max_rss_bytes'] / 1e6:.0f} |")
     lines += ["", "Where vibratedBedFoam's instructions go (convection scene, callgrind, "
-              "inclusive; stages overlap):", "", "| stage | share |", "|---|---|"]
+              "inclusive, steps 11 to 30; indented rows are part of the row above):", "",
+              "| stage | share |", "|---|---|"]
     lines += [f"| {k} | {100 * v:.1f}% |" for k, v in r["profile"].items()]
     lines += ["", f"Cost per step against cells (convection scene, flow Courant 0.2): fitted "
               f"exponent {r['exponent_per_step']:.2f} (meshes of 1024 cells and more); peak "
-              f"memory grows by {r['bytes_per_cell']:.0f} bytes per cell.", "",
+              f"memory grows by {r['bytes_per_cell']:.0f} bytes per cell (fit over the "
+              "memory meshes below).", "",
               "| mesh | cells | CPU ms per step | ns per cell-step | peak RSS MB |",
               "|---|---|---|---|---|"]
     for n, g in r["growth"].items():
         cells = int(n) ** 2
         lines.append(f"| {n}x{n} | {cells} | {1e3 * g['cpu_per_step']:.2f} | "
                      f"{1e9 * g['cpu_per_step'] / cells:.0f} | {g['max_rss_bytes'] / 1e6:.0f} |")
-    lines += ["", "| mesh | serial s per step | 2 ranks s per step | speed-up (per step) | "
-              "speed-up (whole run) |", "|---|---|---|---|---|"]
+    lines += ["", "Peak resident memory: " + ", ".join(
+        f"{int(n) ** 2} cells {v / 1e6:.0f} MB" for n, v in r["memory"].items()) + ".", "",
+              "| mesh | serial wall s per step | 2 ranks (Open MPI default) | speed-up | "
+              "2 ranks (pml ob1, btl self,vader) | speed-up |", "|---|---|---|---|---|---|"]
     for n, v in r["mpi"].items():
-        lines.append(f"| {n}x{n} | {v['serial_clock_per_step']:.4f} | "
-                     f"{v['parallel_clock_per_step']:.4f} | {v['speed_up']:.2f} | "
-                     f"{v['speed_up_wall']:.2f} |")
+        t, x = v["s_per_step"], v["speed_up"]
+        lines.append(f"| {n}x{n} | {t['serial']:.4f} | {t['2 ranks']:.4f} | {x['2 ranks']:.2f} | "
+                     f"{t['2 ranks, shared memory']:.4f} | {x['2 ranks, shared memory']:.2f} |")
     return "\n".join(lines) + "\n"
 
 
