@@ -335,7 +335,10 @@ def _markdown(analysis: dict[str, Any], meta: dict[str, Any]) -> str:
              "Errors against the reference (Richardson extrapolation of the three finest meshes "
              "where they converge monotonically with an observed order in [0.5, 4], else the "
              "finest run); phase error in radians; "
-             "'error' is the largest of the three. CPU is the solver's execution time.", ""]
+             "'error' is the largest of the three. Where the finest run is the reference, its "
+             "own error there is zero by construction and the true error of every run is larger "
+             "by about the finest run's distance from the limit. CPU is the solver's execution "
+             "time.", ""]
     for scene, a in analysis.items():
         lines += [f"## {scene}", "", "| output | reference | finest | Richardson | observed order "
                   "(3 finest) | fitted order (mesh errors) |", "|---|---|---|---|---|---|"]
