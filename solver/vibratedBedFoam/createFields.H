@@ -53,8 +53,8 @@ bed.checkBounded(rho, U);
 
 // Mass-flux density, for the period-averaged mass flux of the function
 // objects: the honest measure of the mean flow in a compressible response.
-// Reconstructed from the face fluxes, which satisfy continuity, rather than
-// rho*U at the cell centres, whose mean is several per cent divergent.
+// Its cell-centred mean is 8-9% divergent at 64 x 64 (fvc::reconstruct(phi)
+// is no better); the averaged face flux phiMean is exactly conservative.
 volVectorField rhoU
 (
     IOobject
@@ -65,5 +65,5 @@ volVectorField rhoU
         IOobject::NO_READ,
         IOobject::NO_WRITE
     ),
-    fvc::reconstruct(phi)
+    rho*U
 );

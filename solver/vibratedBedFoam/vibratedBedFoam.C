@@ -42,7 +42,7 @@ Description
         U      | velocity, box frame                       | yes
         p      | granular pressure P(rho); file gives BCs  | yes
         phi    | mass flux through the faces               | yes
-        rhoU   | mass-flux density from phi, for averages  | no
+        rhoU   | mass-flux density, for period averages    | no
     \endtable
 
     Stops at once, naming the cell, the value and the time, if rho <= 0,
@@ -104,7 +104,7 @@ int main(int argc, char *argv[])
             }
         }
 
-        rhoU = fvc::reconstruct(phi);
+        rhoU = rho*U;
 
         runTime.write();
 
