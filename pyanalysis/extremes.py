@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 
 from pyanalysis.errors import check_positive
 from pyanalysis.foam import make_case, read_total_mass
-from pyanalysis.foam.case import _fatal_message
+from pyanalysis.foam import fatal_message
 from pyanalysis.foam.environment import environ_with_foam, require_solver
 
 __all__ = [
@@ -231,7 +231,7 @@ def run_extreme(name: str, folder: str | Path, timeout: float = 120.0) -> Outcom
                     "mass_deviation": float(np.max(np.abs(mass.values / mass.values[0] - 1)))}
     simulated = float(mass.time[-1]) / period if mass is not None else 0.0
     if process.returncode != 0:
-        reasons = [_fatal_message(log) for log in sorted(case.glob("log.*"),
+        reasons = [fatal_message(log) for log in sorted(case.glob("log.*"),
                                                           key=lambda p: p.stat().st_mtime)]
         reason = next((r for r in reversed(reasons) if r), None)
         if reason is None:

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.theory.continuum import sound_speed
 from pyanalysis.flow import (
     circulation_amplitude,
     density_ratio,
@@ -20,6 +19,7 @@ from pyanalysis.flow import (
     stream_function,
     stream_function_from_faces,
 )
+from pyanalysis.theory.continuum import sound_speed
 
 L, H = 10.0, 8.0
 

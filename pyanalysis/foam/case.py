@@ -37,6 +37,7 @@ __all__ = [
     "FACE_DENSITY_SCHEMES",
     "FORMULATIONS",
     "CaseFailed",
+    "fatal_message",
     "check_parameters",
     "read_parameters",
     "make_case",
@@ -216,7 +217,7 @@ class CaseFailed(RuntimeError):
         super().__init__(f"case {case} failed{where}: {reason}")
 
 
-def _fatal_message(log: Path) -> str | None:
+def fatal_message(log: Path) -> str | None:
     """The text of the first 'FOAM FATAL' block of a log, on one line."""
     text = log.read_text(errors="replace")
     match = re.search(r"--> FOAM FATAL (?:IO )?ERROR:?\s*(.*?)(?:\n\s*From |\nFOAM (?:aborting|exiting))",
@@ -254,7 +255,7 @@ def run_failure(case: Path, run_dir: Path, returncode: int, stderr: str) -> Case
     """
     logs = sorted(run_dir.glob("log.*"), key=lambda p: p.stat().st_mtime)
     for log in reversed(logs):
-        reason = _fatal_message(log)
+        reason = fatal_message(log)
         if reason is not None:
             return CaseFailed(case, log, reason)
     if returncode != 0:
