@@ -28,6 +28,7 @@ COMMAND_GROUPS: list[str] = [
     "pyanalysis.scene_cli",
     "pyanalysis.study_cli",
     "pyanalysis.sweep_cli",
+    "pyanalysis.units_cli",
 ]
 
 
