@@ -35,11 +35,8 @@ if (pimple.transonic())
 {
     // The face density is carried by the convection of p, upwind-biased by
     // its scheme, which keeps it bounded through the shocks of the scene.
-    surfaceScalarField phid
-    (
-        "phid",
-        (fvc::interpolate(psi)/rhof)*phiHbyA
-    );
+    const surfaceScalarField psif(fvc::interpolate(psi));
+    surfaceScalarField phid("phid", (psif/rhof)*phiHbyA);
 
     // Walls carry no mass flux, which constrainPressure has already set;
     // a transonic part there would leak the change of the wall pressure.
@@ -51,7 +48,7 @@ if (pimple.transonic())
         }
     }
 
-    phiHbyA -= fvc::interpolate(psi*p)/fvc::interpolate(psi)*phid;
+    phiHbyA -= fvc::interpolate(psi*p)/psif*phid;
     pDDtEqn += fvm::div(phid, p);
 }
 pDDtEqn += fvc::div(phiHbyA);
