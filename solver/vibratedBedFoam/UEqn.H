@@ -12,7 +12,7 @@ if (pimple.momentumPredictor())
     (
         UEqn
      ==
-        fvc::reconstruct
+        reconstruct
         (
             fvc::interpolate(rho)*(bodyForce & mesh.Sf())
           - fvc::snGrad(p)*mesh.magSf()

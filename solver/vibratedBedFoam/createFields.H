@@ -44,6 +44,9 @@ volScalarField p
 );
 mesh.setFluxRequired(p.name());
 
+// fvc::reconstruct with its mesh-only tensor inverted once
+const fluxReconstruction reconstruct(mesh);
+
 volScalarField psi("psi", bed.psi(rho));
 
 bed.checkBounded(rho, U);

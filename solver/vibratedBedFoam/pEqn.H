@@ -65,7 +65,7 @@ while (pimple.correctNonOrthogonal())
     }
 }
 
-U = HbyA + rAU*fvc::reconstruct(phig - fvc::snGrad(p)*mesh.magSf());
+U = HbyA + rAU*reconstruct(phig - fvc::snGrad(p)*mesh.magSf());
 U.correctBoundaryConditions();
 
 #include "rhoEqn.H"

@@ -53,6 +53,7 @@ Description
 #include "fvCFD.H"
 #include "pimpleControl.H"
 #include "vibratedBed.H"
+#include "fluxReconstruction.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
