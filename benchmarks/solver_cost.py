@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from pyanalysis.foam import make_case
-from pyanalysis.foam.environment import environ_with_foam, require_solver
+from pyanalysis.foam.environment import PROJECT_DIR, environ_with_foam, require_solver
 from pyanalysis.study import provenance
 
 HEADER = "FoamFile { version 2.0; format ascii; class %s; object %s; }\n"
@@ -182,12 +182,14 @@ SHARED_MEMORY = {"OMPI_MCA_pml": "ob1", "OMPI_MCA_btl": "self,vader"}
 
 
 def run(case: Path, prefix: list[str] | None = None, ranks: int = 1,
-        extra_env: dict[str, str] | None = None) -> dict[str, float]:
-    """Run the case's application; its CPU time between first and last step, and peak RSS."""
+        extra_env: dict[str, str] | None = None, executable: str | None = None
+        ) -> dict[str, float]:
+    """Run the case's application (or ``executable``); its CPU time between first and
+    last step, and peak RSS."""
     env = environ_with_foam() | (extra_env or {})
     app = re.search(r"^application\s+(\w+);", (case / "system" / "controlDict").read_text(),
                     re.M).group(1)
-    command = (prefix or []) + [app, "-case", str(case)]
+    command = (prefix or []) + [executable or app, "-case", str(case)]
     if ranks > 1:
         command = ["mpirun", "-np", str(ranks)] + command + ["-parallel"]
     log = case / f"log.{app}.{ranks}"
@@ -206,47 +208,75 @@ def run(case: Path, prefix: list[str] | None = None, ranks: int = 1,
             "max_rss_bytes": usage.ru_maxrss * 1024.0}
 
 
-def instructions(case: Path, out: Path) -> int:
-    """Total instructions (callgrind Ir) of one run of the case."""
+def callgrind(case: Path, out: Path, executable: str | None = None) -> Path:
+    """Run the case under callgrind; the profile's path."""
     profile = out / f"callgrind.{case.name}"
-    run(case, ["valgrind", "--tool=callgrind", f"--callgrind-out-file={profile}"])
-    summary = subprocess.run(["callgrind_annotate", str(profile)], capture_output=True,
-                             text=True, check=True).stdout
-    return int(re.search(r"^([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", summary, re.M)
-               .group(1).replace(",", ""))
+    run(case, ["valgrind", "--tool=callgrind", f"--callgrind-out-file={profile}"],
+        executable=executable)
+    return profile
 
 
-#: vibratedBedFoam's stages: callgrind's inclusive counts of the solver's
-#: include files (attributed as "file:main") and of the library calls in them.
+def _inclusive(profile: Path) -> tuple[int, list[tuple[int, str]]]:
+    """A profile's total instructions, and callgrind's inclusive count of each function."""
+    text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
+                           str(profile)], capture_output=True, text=True, check=True).stdout
+    total = int(re.search(r"^([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", text, re.M)
+                .group(1).replace(",", ""))
+    lines = re.findall(r"^\s*([\d,]+) \(\s*[\d.]+%\)\s+(\S.*?)(?: \[\S+\])?$", text, re.M)
+    return total, [(int(count.replace(",", "")), label) for count, label in lines]
+
+
+#: Stages of a step: callgrind's inclusive counts of a solver's include files
+#: (attributed as "file:main") and of the library calls in them.  The same
+#: patterns fit rhoPimpleFoam when it is compiled from source (Allwmake -stock).
+SCALAR_SOLVES = r"Foam::fvMatrix<double>::solveSegregated\("
+VECTOR_SOLVES = r"Foam::fvMatrix<Foam::Vector<double> >::solveSegregated\("
 STAGES = {
     "pressure equation (pEqn.H), all": r"pEqn\.H:main$",
-    "  of which the scalar linear solves (p)": r"Foam::fvMatrix<double>::solveSegregated\(",
+    "  of which the scalar linear solves (p)": SCALAR_SOLVES,
     "momentum (UEqn.H), all": r"UEqn\.H:main$",
-    "  of which the U linear solve": r"Foam::fvMatrix<Foam::Vector<double> >::solveSegregated\(",
+    "  of which the U linear solve": VECTOR_SOLVES,
     "continuity (rhoEqn.H)": r"rhoEqn\.H:main$",
     "closure P(rho), psi(rho) (closure.H)": r"closure\.H:main$",
     "Courant numbers (courantNo.H)": r"courantNo\.H:main$",
-    "across the stages: fvc::reconstruct": r"fvcReconstruct\.C:Foam::tmp",
+    "across the stages: cell vectors from face fluxes (fluxReconstruction)":
+        r"fluxReconstruction::operator\(\)\(Foam::GeometricField",
     "across the stages: bounds check (checkBounded)": r"Foam::vibratedBed::checkBounded",
     "across the stages: heap allocation (malloc)": r"malloc\.c:malloc$",
 }
 #: The stages that do not overlap, which with the rest make up a step.
 TOP_LEVEL = ("pressure equation (pEqn.H), all", "momentum (UEqn.H), all", "continuity (rhoEqn.H)",
              "closure P(rho), psi(rho) (closure.H)", "Courant numbers (courantNo.H)")
+#: Stages of the side-by-side profile against the stock rhoPimpleFoam.
+STOCK_STAGES = {
+    "momentum (UEqn.H), all": r"UEqn\.H:main$",
+    "  of which the U linear solve": VECTOR_SOLVES,
+    "  of which the viscous stress": r"Foam::vibratedBed::viscousForce|::divDevRhoReff\(",
+    "energy (EEqn.H), all": r"EEqn\.H:main$",
+    "  of which the thermophysical update": r"Foam::hePsiThermo<.*>::correct\(\)",
+    "pressure equation (pEqn.H), all": r"pEqn\.H:main$",
+    "continuity (rhoEqn.H)": r"rhoEqn\.H:main$",
+    "across the stages: scalar linear solves (p; e in rhoPimpleFoam)": SCALAR_SOLVES,
+}
+WHOLE_STEP = "whole step"
 
 
-def _inclusive(profile: Path) -> tuple[int, dict[str, int]]:
-    """Total instructions and each stage's (largest matching) inclusive count."""
-    text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
-                           str(profile)], capture_output=True, text=True, check=True).stdout
-    total = int(re.search(r"^([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", text, re.M)
-                .group(1).replace(",", ""))
-    lines = re.findall(r"^\s*([\d,]+) \(\s*[\d.]+%\)\s+(\S.*?)(?: \[\S+\])?$", text, re.M)
-    stages = {}
-    for stage, pattern in STAGES.items():
-        counts = [int(c.replace(",", "")) for c, label in lines if re.search(pattern, label)]
-        stages[stage] = max(counts, default=0)
-    return total, stages
+def stage_counts(short: Path, long: Path, stages: dict[str, str],
+                 cell_steps: float) -> dict[str, float]:
+    """Instructions per cell-step of each stage, and of the whole step, in the extra
+    steps of ``long`` over ``short``.
+
+    The difference of two runs that differ only in their step count removes
+    the start-up (reading the mesh, loading libraries).  A stage counts its
+    largest matching function; one that matches nothing counts 0.
+    """
+    counts = []
+    for profile_file in (short, long):
+        total, lines = _inclusive(profile_file)
+        found = {stage: max((c for c, label in lines if re.search(pattern, label)), default=0)
+                 for stage, pattern in stages.items()}
+        counts.append(found | {WHOLE_STEP: total})
+    return {stage: (counts[1][stage] - counts[0][stage]) / cell_steps for stage in counts[0]}
 
 
 def outside_linear_solvers(short: Path, long: Path, cell_steps: float) -> float:
@@ -255,33 +285,35 @@ def outside_linear_solvers(short: Path, long: Path, cell_steps: float) -> float:
     The linear solvers' work depends on how hard each solver's pressure
     equation is to converge, the rest on the algorithm's assembly.
     """
-    solves = (STAGES["  of which the scalar linear solves (p)"],
-              STAGES["  of which the U linear solve"])
-    counts = []
-    for profile_file in (short, long):
-        text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100",
-                               str(profile_file)], capture_output=True, text=True,
-                              check=True).stdout
-        total = int(re.search(r"^([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", text, re.M)
-                    .group(1).replace(",", ""))
-        lines = re.findall(r"^\s*([\d,]+) \(\s*[\d.]+%\)\s+(\S.*?)(?: \[\S+\])?$", text, re.M)
-        solved = sum(max((int(c.replace(",", "")) for c, label in lines
-                          if re.search(pattern, label)), default=0) for pattern in solves)
-        counts.append(total - solved)
-    return (counts[1] - counts[0]) / cell_steps
+    counts = stage_counts(short, long, {"scalar": SCALAR_SOLVES, "vector": VECTOR_SOLVES},
+                          cell_steps)
+    return counts[WHOLE_STEP] - counts["scalar"] - counts["vector"]
 
 
 def profile(short: Path, long: Path) -> dict[str, float]:
-    """Share of each stage in the instructions of the extra steps of ``long`` over ``short``.
-
-    The difference of two runs that differ only in their step count removes
-    the start-up (reading the mesh, loading libraries) from the profile.
-    """
-    (t0, s0), (t1, s1) = _inclusive(short), _inclusive(long)
-    shares = {stage: (s1[stage] - s0[stage]) / (t1 - t0) for stage in STAGES}
+    """Share of each stage of :data:`STAGES` in a step."""
+    counts = stage_counts(short, long, STAGES, 1.0)
+    shares = {stage: counts[stage] / counts[WHOLE_STEP] for stage in STAGES}
     shares["rest of the step (time loop, PIMPLE control, field algebra in main)"] = 1 - sum(
         shares[stage] for stage in TOP_LEVEL)
     return shares
+
+
+def stock_profile(out: Path, n0: int, dt: float) -> dict[str, dict[str, float]]:
+    """Stage by stage against rhoPimpleFoam compiled from the fetched source.
+
+    Debian's binary has no line information, so ``Allwmake -stock`` compiles
+    the same source as vibratedBedFoam is compiled; its whole step is
+    compared with Debian's, to show that it is the same program.
+    """
+    subprocess.run([str(PROJECT_DIR / "Allwmake"), "-q", "-stock", "rhoPimpleFoam"], check=True)
+    stock = str(PROJECT_DIR / "build" / "stock" / "bin" / "rhoPimpleFoam")
+    profiles = [callgrind(make(out / f"rhoPimpleFoam_stock_{k}", "rhoPimpleFoam transonic", n0,
+                               dt, k), out, stock) for k in (10, 30)]
+    ours = [out / f"callgrind.vibratedBedFoam_transonic_{k}" for k in (10, 30)]
+    cell_steps = 20 * n0**2
+    return {"rhoPimpleFoam (from source)": stage_counts(*profiles, STOCK_STAGES, cell_steps),
+            "vibratedBedFoam": stage_counts(*ours, STOCK_STAGES, cell_steps)}
 
 
 def main() -> int:
@@ -302,6 +334,7 @@ def main() -> int:
                 out / f"callgrind.{name}_10", out / f"callgrind.{name}_30", 20 * n0**2)
         results["profile"] = profile(out / "callgrind.vibratedBedFoam_scene_10",
                                      out / "callgrind.vibratedBedFoam_scene_30")
+        results["stock_profile"] = stock_profile(out, n0, results["deltaT"])
         (out / "solver_cost.json").write_text(json.dumps(results, indent=1) + "\n")
         (out / "solver_cost.md").write_text(markdown(results))
         print(markdown(results))
@@ -317,7 +350,7 @@ def main() -> int:
     for solver in SOLVERS:
         name = solver.replace(" ", "_")
         timed = run(make(out / name, solver, n0, dt, 200 if args.quick else 300))
-        counts = [instructions(make(out / f"{name}_{k}", solver, n0, dt, k), out)
+        counts = [_inclusive(callgrind(make(out / f"{name}_{k}", solver, n0, dt, k), out))[0]
                   for k in (10, 30)]
         side[solver] = timed | {"instructions_per_cell_step": (counts[1] - counts[0]) / 20 / n0**2,
                                 "cpu_per_cell_step": timed["cpu_per_step"] / n0**2}
@@ -329,17 +362,22 @@ def main() -> int:
         side[solver]["outside_linear_solvers_per_cell_step"] = outside_linear_solvers(
             out / f"callgrind.{name}_10", out / f"callgrind.{name}_30", 20 * n0**2)
 
-    # 2. Where the time goes: the scene's two callgrind runs of part 1
+    # 2. Where the time goes: the scene's two callgrind runs of part 1, and
+    # the cavity stage by stage against the stock solver
     results["profile"] = profile(out / "callgrind.vibratedBedFoam_scene_10",
                                  out / "callgrind.vibratedBedFoam_scene_30")
+    results["stock_profile"] = stock_profile(out, n0, dt)
 
     # 3. Growth with cells; memory above the start-up plateau (the solver's
     # peak RSS is set by loading libraries up to some 16k cells)
     meshes = (16, 32, 64, 128) if args.quick else (16, 32, 64, 128, 256)
     growth = {}
     for n in meshes:
-        steps = max(20, int(400 * (16 / n) ** 2))
-        growth[n] = run(make(out / f"scene_{n}", "vibratedBedFoam scene", n, 0.2 * 10 / n, steps))
+        # About a second of CPU per run, the fastest of three: ExecutionTime has
+        # 10 ms resolution, and a busy second core slows the odd run
+        steps = max(20, int(400 * (64 / n) ** 2))
+        case = make(out / f"scene_{n}", "vibratedBedFoam scene", n, 0.2 * 10 / n, steps)
+        growth[n] = min((run(case) for _ in range(3)), key=lambda r: r["cpu_per_step"])
     memory_meshes = (64, 128, 256) if args.quick else (128, 256, 512)
     memory = {n: growth[n]["max_rss_bytes"] if n in growth else
               run(make(out / f"scene_{n}", "vibratedBedFoam scene", n, 0.2 * 10 / n, 3))
@@ -405,6 +443,16 @@ def markdown(r: dict) -> str:
               "inclusive, steps 11 to 30; indented rows are part of the row above):", "",
               "| stage | share |", "|---|---|"]
     lines += [f"| {k} | {100 * v:.1f}% |" for k, v in r["profile"].items()]
+    stock = r["stock_profile"]
+    debian = side["rhoPimpleFoam transonic"]["instructions_per_cell_step"]
+    lines += ["", "Stage by stage on the cavity (transonic), instructions per cell-step; "
+              "rhoPimpleFoam compiled from the fetched source as vibratedBedFoam is "
+              f"(`Allwmake -stock`): {stock['rhoPimpleFoam (from source)'][WHOLE_STEP]:.0f} per "
+              f"cell-step against {debian:.0f} for Debian's binary:", "",
+              "| stage | " + " | ".join(stock) + " |", "|---" * (len(stock) + 1) + "|"]
+    for stage in list(STOCK_STAGES) + [WHOLE_STEP]:
+        lines.append(f"| {stage} | " + " | ".join(
+            f"{c[stage]:.0f}" if c[stage] > 0 else "—" for c in stock.values()) + " |")
     lines += ["", f"Cost per step against cells (convection scene, flow Courant 0.2): fitted "
               f"exponent {r['exponent_per_step']:.2f} (meshes of 1024 cells and more); peak "
               f"memory grows by {r['bytes_per_cell']:.0f} bytes per cell (fit over the "
