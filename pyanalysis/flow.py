@@ -168,22 +168,31 @@ def _check_box(name: str, field: NDArray[np.float64]) -> None:
         raise ParameterError(name, "non-finite values", "finite values")
 
 
-def _dirichlet_poisson(rhs: NDArray[np.float64], dx: float, dz: float) -> NDArray[np.float64]:
-    """Solve lap(psi) = rhs at cell centres with psi = 0 on the four walls.
+def _box_poisson(rhs: NDArray[np.float64], dx: float, dz: float,
+                 periodic_x: bool) -> NDArray[np.float64]:
+    """Solve lap(psi) = rhs at cell centres, psi = 0 on the walls.
 
     The type-II sine transform diagonalises the 5-point Laplacian with that
-    condition: its modes vanish half a cell outside the first and last centre.
+    condition (its modes vanish half a cell outside the first and last
+    centre); along a periodic x the Fourier transform does.
     """
     nz, nx = rhs.shape
-    kx = np.pi * np.arange(1, nx + 1) / nx
     kz = np.pi * np.arange(1, nz + 1) / nz
+    if periodic_x:
+        kx = 2 * np.pi * np.fft.fftfreq(nx)
+    else:
+        kx = np.pi * np.arange(1, nx + 1) / nx
     eigen = (-(2 - 2 * np.cos(kz))[:, None] / dz**2
              - (2 - 2 * np.cos(kx))[None, :] / dx**2)
+    if periodic_x:
+        spectrum = scipy.fft.fft(scipy.fft.dst(rhs, type=2, axis=0), axis=1)
+        return scipy.fft.idst(scipy.fft.ifft(spectrum / eigen, axis=1).real, type=2, axis=0)
     return scipy.fft.idstn(scipy.fft.dstn(rhs, type=2) / eigen, type=2)
 
 
-def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float) -> NDArray[np.float64]:
-    """Stream function of a mean 2D mass flux in a closed box.
+def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float,
+                    periodic_x: bool = False) -> NDArray[np.float64]:
+    """Stream function of a mean 2D mass flux in a box.
 
     Parameters
     ----------
@@ -191,6 +200,9 @@ def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float) ->
         The mean mass flux ``<rho U>`` at the cell centres.
     L, H : float
         Box width and height.
+    periodic_x : bool
+        True for periodic (cyclic) sides: psi is then periodic in x instead
+        of 0 on the side walls, and carries a net drift along x, if any.
 
     Returns
     -------
@@ -208,14 +220,14 @@ def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float) ->
     that error up to a non-zero psi on the top wall and depend on the
     direction of integration.  Instead psi solves
 
-        lap(psi) = d flux_x/dz - d flux_z/dx,   psi = 0 on all four walls,
+        lap(psi) = d flux_x/dz - d flux_z/dx,   psi = 0 on the walls,
 
     which makes ``curl psi`` the least-squares solenoidal part of the flux
     (the Helmholtz projection for impermeable walls) and discards the
     divergent remainder; :func:`solenoidal_residual` measures how large that
     remainder was.  The derivatives are second-order central differences
-    (one-sided, also second order, on the first and last cells), the Poisson problem is solved
-    exactly by fast sine transforms.
+    (one-sided, also second order, next to a wall), the Poisson problem is
+    solved exactly by fast sine (and, for periodic sides, Fourier) transforms.
     """
     fx = np.asarray(flux_x, dtype=float)
     fz = np.asarray(flux_z, dtype=float)
@@ -226,9 +238,12 @@ def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float) ->
     L, H = check_positive("L", L), check_positive("H", H)
     nz, nx = fx.shape
     dx, dz = L / nx, H / nz
-    vorticity = (np.gradient(fx, dz, axis=0, edge_order=2)
-                 - np.gradient(fz, dx, axis=1, edge_order=2))
-    return _dirichlet_poisson(vorticity, dx, dz)
+    if periodic_x:
+        dfz_dx = (np.roll(fz, -1, axis=1) - np.roll(fz, 1, axis=1)) / (2 * dx)
+    else:
+        dfz_dx = np.gradient(fz, dx, axis=1, edge_order=2)
+    vorticity = np.gradient(fx, dz, axis=0, edge_order=2) - dfz_dx
+    return _box_poisson(vorticity, dx, dz, periodic_x)
 
 
 def stream_function_from_faces(face_flux_x: ArrayLike, depth: float) -> NDArray[np.float64]:
@@ -291,7 +306,7 @@ def circulation_amplitude(psi: ArrayLike) -> float:
     return float(np.max(np.abs(np.asarray(psi, dtype=float))))
 
 
-def roll_count(psi: ArrayLike, threshold: float = 0.05) -> int:
+def roll_count(psi: ArrayLike, threshold: float = 0.05, periodic_x: bool = False) -> int:
     """The number of rolls: sign changes of psi across x at mid-height, plus one.
 
     Parameters
@@ -301,6 +316,10 @@ def roll_count(psi: ArrayLike, threshold: float = 0.05) -> int:
     threshold : float
         Values with ``|psi| < threshold * max |psi|`` on the mid-height line
         are taken as zero, so that noise about a node is not counted as rolls.
+    periodic_x : bool
+        True for periodic sides: the line closes on itself, so the rolls are
+        as many as the sign changes around it (a single-signed psi, a drift,
+        counts as one).
 
     Returns
     -------
@@ -320,7 +339,10 @@ def roll_count(psi: ArrayLike, threshold: float = 0.05) -> int:
     if peak == 0:
         return 0
     signs = np.sign(line[np.abs(line) >= threshold * peak])
-    return int(np.count_nonzero(np.diff(signs))) + 1
+    changes = int(np.count_nonzero(np.diff(signs)))
+    if periodic_x:
+        return max(changes + int(signs[-1] != signs[0]), 1)
+    return changes + 1
 
 
 def roll_wavenumber(rolls: int, L: float) -> float:

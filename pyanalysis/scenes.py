@@ -208,14 +208,15 @@ class SceneMeasures:
 
 
 def _mean_flow(run_dir: Path, time_name: str, suffix: str, nx: int, nz: int,
-               L: float, H: float) -> MeanFlow:
+               L: float, H: float, periodic_x: bool) -> MeanFlow:
     flux = box_field(read_field(run_dir, time_name, "rhoUMean" + suffix), nx, nz)
     rho = box_field(read_field(run_dir, time_name, "rhoMean" + suffix), nx, nz)
     fx, fz = flux[..., 0], flux[..., 2]
-    psi = stream_function(fx, fz, L, H)
+    psi = stream_function(fx, fz, L, H, periodic_x)
     velocity = np.stack([fx, fz], axis=-1) / rho[..., None]
     return MeanFlow(psi=psi, velocity=velocity, amplitude=circulation_amplitude(psi),
-                    rolls=roll_count(psi), residual=solenoidal_residual(fx, fz, psi, L, H))
+                    rolls=roll_count(psi, periodic_x=periodic_x),
+                    residual=solenoidal_residual(fx, fz, psi, L, H))
 
 
 def _read_labels(path: Path) -> NDArray[np.int64]:
@@ -337,9 +338,10 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
 
     times = list_times(run_dir)
     end = times[-1]
-    mean = _mean_flow(run_dir, end, "", nx, nz, L, H)
+    periodic_x = str(params["sideWalls"]) == "cyclic"
+    mean = _mean_flow(run_dir, end, "", nx, nz, L, H, periodic_x)
     face_flux = None
-    if str(params["sideWalls"]) != "cyclic" and (run_dir / end / "phiMean").is_file():
+    if not periodic_x and (run_dir / end / "phiMean").is_file():
         face_psi = stream_function_from_faces(_face_flux_x(run_dir, end, nx, nz),
                                               _mesh_depth(run_dir))
         face_flux = {"A": circulation_amplitude(face_psi), "rolls": roll_count(face_psi),
@@ -347,12 +349,12 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
     windows, running = [], []
     for name_t in times:
         if (run_dir / name_t / "rhoUMean_window").is_file():
-            w = _mean_flow(run_dir, name_t, "_window", nx, nz, L, H)
+            w = _mean_flow(run_dir, name_t, "_window", nx, nz, L, H, periodic_x)
             windows.append({"end_period": float(name_t) / period, "A": w.amplitude,
                             "rolls": w.rolls})
         # The running average starts at the spin-up's end: skip its first write.
         if (run_dir / name_t / "rhoUMean").is_file() and float(name_t) > spin_up * period * 1.001:
-            r = _mean_flow(run_dir, name_t, "", nx, nz, L, H)
+            r = _mean_flow(run_dir, name_t, "", nx, nz, L, H, periodic_x)
             running.append({"end_period": float(name_t) / period, "A": r.amplitude,
                             "rolls": r.rolls})
     settled = [w["A"] for w in windows if w["end_period"] > spin_up + 1e-6]

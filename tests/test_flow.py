@@ -140,6 +140,39 @@ def test_stream_function_discards_a_divergent_part() -> None:
     assert solenoidal_residual(fx + 0.5 * grad_x, fz + 0.5 * grad_z, mixed, L, H) > 0.2
 
 
+@pytest.mark.parametrize("phase", [0.0, 0.7, math.pi / 2])
+def test_periodic_stream_function_of_rolls_at_any_phase(phase: float) -> None:
+    # Periodic sides fix no node of psi at x = 0: rolls may sit at any phase,
+    # and psi = 0 on the side walls would cut them off there.
+    errors = []
+    for n in (32, 64):
+        x, z = _box(n, n)
+        kx, kz = 2 * math.pi / L, math.pi / H
+        psi_exact = np.sin(kx * x + phase) * np.sin(kz * z)
+        fx, fz = _flux_of(kz * np.sin(kx * x + phase) * np.cos(kz * z),
+                          kx * np.cos(kx * x + phase) * np.sin(kz * z))
+        psi = stream_function(fx, fz, L, H, periodic_x=True)
+        errors.append(np.max(np.abs(psi - psi_exact)))
+        assert roll_count(psi, periodic_x=True) == 2
+    assert errors[1] < 2e-3
+    assert math.log2(errors[0] / errors[1]) > 1.8
+    walled = stream_function(fx, fz, L, H)
+    if phase != 0.0:
+        assert np.max(np.abs(walled - psi_exact)) > 10 * errors[1]
+
+
+def test_periodic_stream_function_carries_a_net_drift() -> None:
+    # A horizontal shear flow, no vertical flux: psi depends on z alone.
+    x, z = _box(48, 64)
+    kz = math.pi / H
+    psi_exact = np.sin(kz * z) + 0 * x
+    fx, fz = _flux_of(kz * np.cos(kz * z) + 0 * x, np.zeros_like(x))
+    psi = stream_function(fx, fz, L, H, periodic_x=True)
+    assert np.max(np.abs(psi - psi_exact)) < 2e-3
+    assert np.ptp(psi, axis=1).max() < 1e-12
+    assert roll_count(psi, periodic_x=True) == 1
+
+
 def test_sign_convention_of_the_stream_function() -> None:
     # Flux in +x along the bottom half, -x along the top: a counter-clockwise roll.
     x, z = _box(32, 32)
