@@ -196,8 +196,9 @@ def run(case: Path, prefix: list[str] | None = None, ranks: int = 1,
     started = time.perf_counter()
     with log.open("w") as out:
         process = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT, env=env)
-        _, status, usage = os.wait4(process.pid, 0)
+        peak_rss = _peak_rss_until_exit(process)
     wall = time.perf_counter() - started
+    status = process.returncode
     if status != 0:
         raise RuntimeError(f"{' '.join(command)} failed: see {log}")
     found = re.findall(r"^ExecutionTime = (\S+) s\s+ClockTime = (\S+) s", log.read_text(), re.M)
@@ -205,7 +206,26 @@ def run(case: Path, prefix: list[str] | None = None, ranks: int = 1,
     steps = len(times)
     return {"steps": steps, "cpu_per_step": (times[-1, 0] - times[0, 0]) / (steps - 1),
             "clock_per_step": (times[-1, 1] - times[0, 1]) / (steps - 1), "wall": wall,
-            "max_rss_bytes": usage.ru_maxrss * 1024.0}
+            "max_rss_bytes": peak_rss}
+
+
+def _peak_rss_until_exit(process: subprocess.Popen) -> float:
+    """The process's peak resident memory (VmHWM, bytes), polled until it exits.
+
+    The kernel's VmHWM belongs to the program alone; getrusage's ru_maxrss of
+    a child also counts the Python parent's pages at the fork (some 100 MB).
+    """
+    status, peak = Path(f"/proc/{process.pid}/status"), 0.0
+    while process.poll() is None:
+        try:
+            found = re.search(r"^VmHWM:\s+(\d+) kB", status.read_text(), re.M)
+        except OSError:  # it exited between poll and read
+            break
+        if found:
+            peak = max(peak, 1024.0 * int(found.group(1)))
+        time.sleep(0.01)
+    process.wait()
+    return peak
 
 
 def callgrind(case: Path, out: Path, executable: str | None = None) -> Path:
