@@ -42,6 +42,8 @@ class Preset:
         The template's choices for div(phi,U), div(phid,p) and the pressure equation.
     nCorrectors : int
         PIMPLE pressure correctors per step.
+    solverTolerance : float
+        Normalised residual at which the U and the final p solves stop.
     """
 
     cells_per_length: float
@@ -52,6 +54,7 @@ class Preset:
     faceDensityScheme: str
     formulation: str
     nCorrectors: int
+    solverTolerance: float
 
 
 #: The presets, chosen from the speed-accuracy study of the paper's scenes
@@ -63,13 +66,16 @@ class Preset:
 PRESETS: dict[str, Preset] = {
     "fast": Preset(cells_per_length=3.2, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                    convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
-                   formulation="transonic", nCorrectors=2),
+                   formulation="transonic", nCorrectors=2,
+                   solverTolerance=1e-10),
     "balanced": Preset(cells_per_length=6.4, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                        convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
-                       formulation="transonic", nCorrectors=2),
+                       formulation="transonic", nCorrectors=2,
+                       solverTolerance=1e-10),
     "accurate": Preset(cells_per_length=12.8, maxCo=0.5, maxAcousticCo=2.0, samplesPerPeriod=10,
                        convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
-                       formulation="transonic", nCorrectors=2),
+                       formulation="transonic", nCorrectors=2,
+                       solverTolerance=1e-10),
 }
 
 

@@ -72,12 +72,12 @@ logger = logging.getLogger(__name__)
 
 #: The numerics that each variation departs from: the template's (64 x 64,
 #: Courant limits 0.5 and 2, linearUpwind, limitedLinear, transonic, two
-#: correctors), with the time-step cap loose enough that only the Courant
-#: limits set the step.
+#: correctors, solver tolerance 1e-10), with the time-step cap loose enough
+#: that only the Courant limits set the step.
 BASE_NUMERICS: dict[str, Any] = {
     "nx": 64, "nz": 64, "maxCo": 0.5, "maxAcousticCo": 2.0, "samplesPerPeriod": 5,
     "convectionScheme": "linearUpwind", "faceDensityScheme": "limitedLinear",
-    "formulation": "transonic", "nCorrectors": 2}
+    "formulation": "transonic", "nCorrectors": 2, "solverTolerance": 1e-10}
 
 #: Outputs compared against the reference, with the kind of error of each.
 OUTPUTS: dict[str, str] = {
@@ -99,7 +99,7 @@ class StudyRun:
         The scene whose physics the case takes (``cases/<scene>``).
     group : str
         What the run varies: mesh, Courant, convection, correctors,
-        face density, formulation or preset.
+        face density, formulation, tolerance or preset.
     label : str
         The value varied, for the table.
     numerics : dict
@@ -157,6 +157,9 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
     for scheme in ("upwind", "linear"):
         variations.append(("face density", scheme, at_middle | {"faceDensityScheme": scheme}))
     variations.append(("formulation", "subsonic", at_middle | {"formulation": "subsonic"}))
+    for tolerance in (1e-8, 1e-6, 1e-4):
+        variations.append(("tolerance", f"solverTolerance {tolerance:g}",
+                           at_middle | {"solverTolerance": tolerance}))
     for preset in PRESETS if presets else ():
         variations.append(("preset", preset, preset_parameters(preset)))
 

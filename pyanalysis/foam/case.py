@@ -25,6 +25,7 @@ from pyanalysis.errors import (
     ParameterError,
     check_choice,
     check_finite,
+    check_in_range,
     check_integer,
     check_positive,
 )
@@ -99,6 +100,9 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "faceDensityScheme": lambda name, value: check_choice(name, value, FACE_DENSITY_SCHEMES),
     "formulation": lambda name, value: check_choice(name, value, FORMULATIONS),
     "nCorrectors": lambda name, value: check_integer(name, value, 1),
+    # No looser than the first corrector's relative tolerance
+    "solverTolerance": lambda name, value: check_in_range(name, value, 0.0, 0.01,
+                                                          high_inclusive=True),
     "g": check_positive,
     "omega": check_positive,
 }

@@ -40,6 +40,8 @@ def test_make_case_sets_parameters_through_the_dictionary(tmp_path: Path) -> Non
         (dict(nz=0), "nz"),
         (dict(sideWalls="periodic"), "sideWalls"),
         (dict(periods=10, averageFrom=10), "averageFrom"),
+        (dict(solverTolerance=0), "solverTolerance"),
+        (dict(solverTolerance=0.1), "solverTolerance"),  # looser than the first corrector's
         (dict(gamma=1.2), "gamma"),  # unknown name: the spelling is Gamma
     ],
 )

@@ -31,3 +31,19 @@ def test_courant_limits(tmp_path: Path, max_co: float, max_acoustic_co: float) -
     # One of the two limits binds, or the cap period/samplesPerPeriod does.
     binding = np.maximum(flow / max_co, acoustic / max_acoustic_co)
     assert np.median(binding) > 0.9 or steps.max() >= 0.99 * 2 * np.pi / 10
+
+
+def test_solver_tolerance_stops_the_final_solves(tmp_path: Path) -> None:
+    iterations = {}
+    for tolerance in (1e-10, 1e-4):
+        case = make_case(tmp_path / f"tol{tolerance:g}", Gamma=1.2, nx=16, nz=16, periods=1,
+                         averageFrom=0, writeEvery=1, solverTolerance=tolerance)
+        run_case(case)
+        log = (case / "log.vibratedBedFoam").read_text()
+        # The U solves: every one converged to the tolerance
+        found = re.findall(r"Solving for U[xz], Initial residual = (\S+), "
+                           r"Final residual = (\S+), No Iterations (\d+)", log)
+        initial, final, count = np.array(found, dtype=float).T
+        assert np.all((final <= tolerance) | (initial <= tolerance))
+        iterations[tolerance] = count.sum()
+    assert iterations[1e-4] < 0.7 * iterations[1e-10]
