@@ -63,19 +63,23 @@ class Preset:
 #: cost 1.5 times less for errors of the same size; a limit of 4 (acoustic
 #: 16) stopped with rho <= 0 on that mesh, so 1 (acoustic 4) keeps a factor
 #: four in hand.  The cap of 10 steps per period never binds on these meshes.
+#: Each preset's solver tolerance moves the outputs by under 1% of that
+#: preset's discretisation error (the study's tolerance runs at 64 x 64:
+#: 1e-4, 1e-6 and 1e-8 move them by up to 4e-4, 2e-5 and 1e-7, relative)
+#: and saves 2-16% of the CPU time.
 PRESETS: dict[str, Preset] = {
     "fast": Preset(cells_per_length=3.2, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                    convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                    formulation="transonic", nCorrectors=2,
-                   solverTolerance=1e-10),
+                   solverTolerance=1e-4),
     "balanced": Preset(cells_per_length=6.4, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                        convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                        formulation="transonic", nCorrectors=2,
-                       solverTolerance=1e-10),
+                       solverTolerance=1e-6),
     "accurate": Preset(cells_per_length=12.8, maxCo=0.5, maxAcousticCo=2.0, samplesPerPeriod=10,
                        convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                        formulation="transonic", nCorrectors=2,
-                       solverTolerance=1e-10),
+                       solverTolerance=1e-8),
 }
 
 
