@@ -19,14 +19,17 @@ Measures, written as ``solver_cost.md`` with date, machine and commit:
   (the difference between a 30- and a 10-step run, so start-up drops out;
   repeatable under load) and CPU time (ExecutionTime between the first and
   last step of a longer run); the ratios against icoFoam and rhoPimpleFoam;
-- where vibratedBedFoam's instructions go (callgrind, inclusive, by stage);
+- where vibratedBedFoam's instructions go (callgrind, inclusive, by stage), and
+  the cavity stage by stage against rhoPimpleFoam compiled from the fetched
+  source (``Allwmake -stock rhoPimpleFoam``, a minute's build the first time);
 - cost per step from 16^2 to 256^2 cells and its fitted exponent;
-- peak resident memory at 128^2 to 512^2 cells, and its slope (bytes per cell);
+- the solver's own peak resident memory (VmHWM) at 128^2 to 512^2 cells, and
+  its slope (bytes per cell);
 - the 2-rank MPI speed-up at 128^2 and 256^2, from the wall time of the
   extra steps of a long run over a short one (the one measurement that uses
   both cores; other users' load on the machine shows in it).
 
-One core except for the MPI runs; about ten minutes (``--quick``: two).
+One core except for the MPI runs; about eleven minutes (``--quick``: two).
 """
 
 from __future__ import annotations
