@@ -61,7 +61,9 @@ def test_hard_case_ends_bounded_or_named(tmp_path: Path, name: str) -> None:
 
 
 def test_a_hang_is_stopped_at_the_timeout(tmp_path: Path) -> None:
-    outcome = run_extreme("T 100", tmp_path, timeout=1.0)
+    # The longest case (about a minute) cannot end within the timeout; a
+    # 10-period case could, on a fast enough solver.
+    outcome = run_extreme("500 periods", tmp_path, timeout=1.0)
     assert outcome.kind == "hang"
     assert outcome.wall_s < 30
 
