@@ -24,7 +24,8 @@ logger = logging.getLogger(__name__)
 def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Register the ``study`` command group and its subcommands."""
     study = subparsers.add_parser(
-        "study", help="speed against accuracy: meshes, Courant limits, schemes, correctors",
+        "study",
+        help="speed against accuracy: meshes, Courant limits, schemes, correctors, tolerance",
         description="Short runs of the paper's scenes that differ only in their numerics; "
                     "errors against the Richardson-extrapolated mesh limit, cost, Pareto front.")
     sub = study.add_subparsers(dest="study_command", metavar="COMMAND", required=True)
