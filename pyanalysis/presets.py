@@ -38,6 +38,10 @@ class Preset:
     samplesPerPeriod : int
         The time step never exceeds period/samplesPerPeriod; set low enough
         that the Courant limits, not this cap, decide the step.
+    timeScheme : str
+        The time derivative: Euler, backward or CrankNicolson.
+    nOuterCorrectors : int
+        PIMPLE outer iterations per step.
     convectionScheme, faceDensityScheme, formulation : str
         The template's choices for div(phi,U), div(phid,p) and the pressure equation.
     nCorrectors : int
@@ -50,6 +54,8 @@ class Preset:
     maxCo: float
     maxAcousticCo: float
     samplesPerPeriod: int
+    timeScheme: str
+    nOuterCorrectors: int
     convectionScheme: str
     faceDensityScheme: str
     formulation: str
@@ -69,14 +75,17 @@ class Preset:
 #: and saves 2-16% of the CPU time.
 PRESETS: dict[str, Preset] = {
     "fast": Preset(cells_per_length=3.2, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
+                   timeScheme="backward", nOuterCorrectors=2,
                    convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                    formulation="transonic", nCorrectors=2,
                    solverTolerance=1e-4),
     "balanced": Preset(cells_per_length=6.4, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
+                       timeScheme="backward", nOuterCorrectors=2,
                        convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                        formulation="transonic", nCorrectors=2,
                        solverTolerance=1e-6),
     "accurate": Preset(cells_per_length=12.8, maxCo=0.5, maxAcousticCo=2.0, samplesPerPeriod=10,
+                       timeScheme="backward", nOuterCorrectors=2,
                        convectionScheme="linearUpwind", faceDensityScheme="limitedLinear",
                        formulation="transonic", nCorrectors=2,
                        solverTolerance=1e-8),

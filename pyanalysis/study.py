@@ -1,12 +1,16 @@
 """The speed-accuracy study: what each numerical choice costs and what it gains.
 
-For each of the paper's scenes the study runs one family of short cases that
-differ only in their numerics (see :func:`study_plan`): a mesh series at fixed
-Courant limits, and at a middle mesh the Courant limits, the convection
-scheme of div(phi,U), the PIMPLE correctors, the face-density scheme of the
-transonic pressure equation and the pressure formulation; and the presets of
-:mod:`pyanalysis.presets`.  Every run measures, over the same window of drive
-periods after the same spin-up:
+For each of the paper's scenes the study runs one family of cases that differ
+only in their numerics (see :func:`study_plan`): a mesh series at fixed
+Courant limits (each mesh halves the cell and, through the Courant limits,
+the time step: a refinement in space and time together) for the default
+numerics and for the first-order Euler step; at a middle mesh the time step
+alone refined (both Courant limits divided by 2, 4, 8) for both; the other
+time schemes and outer correctors; the Courant limits, the convection scheme
+of div(phi,U), the PIMPLE correctors, the face-density scheme of the
+transonic pressure equation, the pressure formulation and the solver
+tolerance; and the presets of :mod:`pyanalysis.presets`.  Every run
+measures, over the same window of drive periods after the same spin-up:
 
 - the centre probe's v_z: amplitude and phase of its drive-frequency tone;
 - the mean-flow amplitude A (max |stream function| of the mean mass flux);
@@ -15,15 +19,16 @@ periods after the same spin-up:
 - the solver's CPU time, the wall time of the whole Allrun (mesh and
   solver), steps and cell-steps per CPU second.
 
-The reference of each output is the Richardson extrapolation of the three
-finest meshes when they converge monotonically with an observed order
-between 0.5 and 4, else the finest run
-(:func:`pyanalysis.convergence.richardson`); errors are against it.  The
-headline error of a run is the largest of the relative errors of the probe
-amplitude and of A and the phase error in radians (for a sine, a phase error
-d changes the signal by d relative to its amplitude).  A short run after a
-short spin-up is not the settled state of a long scene: the study compares
-numerics on one well-defined transient, the same for every run.
+The reference of each output is the Richardson extrapolation of the default
+numerics' three finest meshes, refined in space and time together, when they
+converge monotonically with an observed order between 0.5 and 4, else the
+finest run, which is the finest in both (:func:`pyanalysis.convergence.richardson`);
+errors are against it.  The headline error of a run is the largest of the
+relative errors of the probe amplitude and of A and the phase error in
+radians (for a sine, a phase error d changes the signal by d relative to its
+amplitude).  The default window, periods 8-12, measures the drive-locked
+state that the scenes settle to (A per window is constant to 1e-6 after
+about 10 periods), where a time error does not accumulate from the start.
 """
 
 from __future__ import annotations
@@ -60,6 +65,8 @@ from pyanalysis.presets import PRESETS, preset_parameters
 __all__ = [
     "StudyRun",
     "BASE_NUMERICS",
+    "EULER_NUMERICS",
+    "TIME_REFINEMENT",
     "OUTPUTS",
     "study_plan",
     "run_study",
@@ -71,13 +78,22 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 #: The numerics that each variation departs from: the template's (64 x 64,
-#: Courant limits 0.5 and 2, linearUpwind, limitedLinear, transonic, two
-#: correctors, solver tolerance 1e-10), with the time-step cap loose enough
-#: that only the Courant limits set the step.
+#: Courant limits 0.5 and 2, backward in time with two outer correctors,
+#: linearUpwind, limitedLinear, transonic, two correctors, solver tolerance
+#: 1e-10), with the time-step cap loose enough that only the Courant limits
+#: set the step.
 BASE_NUMERICS: dict[str, Any] = {
     "nx": 64, "nz": 64, "maxCo": 0.5, "maxAcousticCo": 2.0, "samplesPerPeriod": 5,
+    "timeScheme": "backward", "nOuterCorrectors": 2,
     "convectionScheme": "linearUpwind", "faceDensityScheme": "limitedLinear",
     "formulation": "transonic", "nCorrectors": 2, "solverTolerance": 1e-10}
+
+#: The first-order time step that the template used before: Euler, one outer
+#: corrector.  Its mesh series and time refinement run beside the default's.
+EULER_NUMERICS: dict[str, Any] = {"timeScheme": "Euler", "nOuterCorrectors": 1}
+
+#: Courant limits divided by these in the time refinement at a fixed mesh.
+TIME_REFINEMENT = (1, 2, 4, 8)
 
 #: Outputs compared against the reference, with the kind of error of each.
 OUTPUTS: dict[str, str] = {
@@ -98,8 +114,9 @@ class StudyRun:
     scene : str
         The scene whose physics the case takes (``cases/<scene>``).
     group : str
-        What the run varies: mesh, Courant, convection, correctors,
-        face density, formulation, tolerance or preset.
+        What the run varies: mesh (and mesh Euler), time backward and time
+        Euler (the step alone refined), time scheme, Courant, convection,
+        correctors, face density, formulation, tolerance or preset.
     label : str
         The value varied, for the table.
     numerics : dict
@@ -147,6 +164,20 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
     at_middle = base | {"nx": middle, "nz": middle}
     variations: list[tuple[str, str, dict[str, Any]]] = [
         ("mesh", f"{n}x{n}", base | {"nx": n, "nz": n}) for n in meshes]
+    variations += [("mesh Euler", f"{n}x{n} Euler", base | EULER_NUMERICS | {"nx": n, "nz": n})
+                   for n in meshes]
+    # The time step alone refined: the mesh held, both Courant limits divided
+    for scheme, numerics in (("backward", at_middle), ("Euler", at_middle | EULER_NUMERICS)):
+        for f in TIME_REFINEMENT:
+            variations.append((f"time {scheme}", f"{scheme} Co/{f}",
+                               numerics | {"maxCo": numerics["maxCo"] / f,
+                                           "maxAcousticCo": numerics["maxAcousticCo"] / f}))
+    for label, numerics in (("Euler, 2 outer", {"timeScheme": "Euler"}),
+                            ("backward, 1 outer", {"nOuterCorrectors": 1}),
+                            ("backward, 3 outer", {"nOuterCorrectors": 3}),
+                            ("CrankNicolson 0.9", {"timeScheme": "CrankNicolson",
+                                                   "crankNicolsonCoeff": 0.9})):
+        variations.append(("time scheme", label, at_middle | numerics))
     for co, aco in ((0.2, 0.8), (0.5, 1.0), (1.0, 4.0), (2.0, 8.0), (4.0, 16.0)):
         variations.append(("Courant", f"Co {co:g} acoustic {aco:g}",
                            at_middle | {"maxCo": co, "maxAcousticCo": aco}))
@@ -203,8 +234,8 @@ def _measure(run_dir: Path, run: StudyRun) -> dict[str, Any]:
     }
 
 
-def run_study(out: str | Path, plan: list[StudyRun], periods: float = 4.0,
-              spin_up: float = 2.0, progress: bool = True) -> list[dict[str, Any]]:
+def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
+              spin_up: float = 8.0, progress: bool = True) -> list[dict[str, Any]]:
     """Run (or reuse) every case of ``plan`` under ``out`` and measure it.
 
     Parameters
@@ -284,6 +315,26 @@ def _error(kind: str, value: float, reference: float) -> float:
     return abs(phase_difference(value, reference))
 
 
+def _time_orders(runs: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
+    """Observed order in time of each output, per time-refinement series.
+
+    From the three smallest steps of a series at a fixed mesh: the mesh's
+    error is the same in each and cancels from their differences."""
+    orders: dict[str, dict[str, float]] = {}
+    for group in dict.fromkeys(r["group"] for r in runs if r["group"].startswith("time ")):
+        series = sorted((r for r in runs if r["group"] == group and "failed" not in r),
+                        key=lambda r: r["steps"])
+        if len(series) < 3:
+            continue
+        orders[group] = {}
+        for key in OUTPUTS:
+            values = [r[key] for r in series[-3:]]
+            if key == "probe_phase":
+                values = [values[-1] + phase_difference(v, values[-1]) for v in values]
+            orders[group][key] = richardson(*values).order
+    return orders
+
+
 def analyse_study(results: list[dict[str, Any]]) -> dict[str, Any]:
     """Errors of every run against its scene's reference, orders and Pareto fronts.
 
@@ -322,6 +373,7 @@ def analyse_study(results: list[dict[str, Any]]) -> dict[str, Any]:
         cost = [r.get("cpu_s", math.nan) for r in runs]
         front = pareto_front(cost, [r["error"] for r in runs])
         analysis[scene] = {"reference": reference, "mesh_order": mesh_order,
+                           "time_order": _time_orders(runs),
                            "runs": runs,
                            "pareto": [runs[i]["name"] for i in front]}
     return analysis
@@ -349,6 +401,13 @@ def _markdown(analysis: dict[str, Any], meta: dict[str, Any]) -> str:
             lines.append(f"| {key} | {ref['value']:.5g} | {ref['finest']:.5g} | "
                          f"{'yes' if ref['richardson'] else 'no'} | {_fmt(ref['order'], '.2f')} | "
                          f"{_fmt(a['mesh_order'][key], '.2f')} |")
+        if a["time_order"]:
+            lines += ["", "Observed order in time at a fixed mesh (three smallest steps of each "
+                      "series):", "", "| series | " + " | ".join(OUTPUTS) + " |",
+                      "|---|" + "---|" * len(OUTPUTS)]
+            for group, order in a["time_order"].items():
+                lines.append(f"| {group} | " + " | ".join(_fmt(order[k], '.2f') for k in OUTPUTS)
+                             + " |")
         lines += ["", "| group | run | cells | steps | CPU s | wall s | cell-steps/CPU s | "
                   "amplitude err | phase err | A err | error | A growth/period | mass dev | "
                   "Mach max | Pareto |", "|" + "---|" * 15]

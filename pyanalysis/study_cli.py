@@ -37,9 +37,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument("--finest", type=int, default=128, help="finest mesh per side (default 128)")
     p.add_argument("--middle", type=int, default=64,
                    help="mesh on which the other choices vary (default 64)")
-    p.add_argument("--periods", type=float, default=4.0, help="periods per run (default 4)")
-    p.add_argument("--spin-up", type=float, default=2.0, dest="spin_up",
-                   help="periods before the measured window (default 2)")
+    p.add_argument("--periods", type=float, default=12.0, help="periods per run (default 12)")
+    p.add_argument("--spin-up", type=float, default=8.0, dest="spin_up",
+                   help="periods before the measured window (default 8)")
     p.set_defaults(func=_cmd_run)
 
 

@@ -37,6 +37,7 @@ __all__ = [
     "CONVECTION_SCHEMES",
     "FACE_DENSITY_SCHEMES",
     "FORMULATIONS",
+    "TIME_SCHEMES",
     "CaseFailed",
     "fatal_message",
     "check_parameters",
@@ -57,6 +58,8 @@ CONVECTION_SCHEMES = ("upwind", "linearUpwind", "linear")
 FACE_DENSITY_SCHEMES = ("limitedLinear", "upwind", "linear")
 #: Pressure equations: the template's system/formulation files.
 FORMULATIONS = ("transonic", "subsonic")
+#: Time schemes (ddtSchemes default): the template's system/timeScheme files.
+TIME_SCHEMES = ("Euler", "backward", "CrankNicolson")
 
 
 def _nonnegative(name: str, value: Any) -> float:
@@ -99,6 +102,11 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "convectionScheme": lambda name, value: check_choice(name, value, CONVECTION_SCHEMES),
     "faceDensityScheme": lambda name, value: check_choice(name, value, FACE_DENSITY_SCHEMES),
     "formulation": lambda name, value: check_choice(name, value, FORMULATIONS),
+    "timeScheme": lambda name, value: check_choice(name, value, TIME_SCHEMES),
+    "crankNicolsonCoeff": lambda name, value: check_in_range(name, value, 0.0, 1.0,
+                                                             low_inclusive=True,
+                                                             high_inclusive=True),
+    "nOuterCorrectors": lambda name, value: check_integer(name, value, 1),
     "nCorrectors": lambda name, value: check_integer(name, value, 1),
     # No looser than the first corrector's relative tolerance
     "solverTolerance": lambda name, value: check_in_range(name, value, 0.0, 0.01,

@@ -54,6 +54,13 @@ bed.checkBounded(rho, U);
 
 #include "compressibleCreatePhi.H"
 
+// A two-level time scheme (backward) needs the previous time level too:
+// written with every time, it lets a restart continue with the same scheme
+// instead of a first step whose old-old level is a copy of the old one.
+rho.oldTime().writeOpt() = IOobject::AUTO_WRITE;
+U.oldTime().writeOpt() = IOobject::AUTO_WRITE;
+phi.oldTime().writeOpt() = IOobject::AUTO_WRITE;
+
 // Mass-flux density, for the period-averaged mass flux of the function
 // objects: the honest measure of the mean flow in a compressible response.
 // Its cell-centred mean is 8-9% divergent at 64 x 64 (fvc::reconstruct(phi)

@@ -12,11 +12,14 @@ if (pimple.nCorrPISO() <= 1)
 const surfaceScalarField rhof("rhof", fvc::interpolate(rho));
 const surfaceScalarField phig("phig", rhof*(bodyForce & mesh.Sf()));
 
+// No ddtCorr flux-history term (rhoPimpleFoam has one): it carries the
+// mismatch of face flux and cell velocity from step to step undamped, so
+// that the answer at a fixed mesh never converged as the step shrinks
+// (measured: first order at best, and drifting away at small steps).
 surfaceScalarField phiHbyA
 (
     "phiHbyA",
     rhof*fvc::flux(HbyA)
-  + rhorAUf*fvc::ddtCorr(rho, U, phi)
   + rhorAUf*phig
 );
 
@@ -67,5 +70,3 @@ while (pimple.correctNonOrthogonal())
 
 U = HbyA + rAU*reconstruct(phig - fvc::snGrad(p)*mesh.magSf());
 U.correctBoundaryConditions();
-
-#include "rhoEqn.H"

@@ -2,5 +2,3 @@
 // mass changes only by round-off.
 solve(fvm::ddt(rho) + fvc::div(phi));
 rho.correctBoundaryConditions();
-bed.checkBounded(rho, U);
-#include "closure.H"

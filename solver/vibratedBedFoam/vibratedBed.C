@@ -33,6 +33,8 @@ Foam::vibratedBed::vibratedBed(const fvMesh& mesh)
     omega_("omega", inv(dimTime), dict_),
     drive_(Function1<scalar>::New("drive", dict_)),
     plateContact_(dict_.getOrDefault("plateContact", false)),
+    drivePeak_(0),
+    speedBoundFactor_(dict_.getOrDefault<scalar>("speedBoundFactor", 10)),
     resting_(true),
     gap_(0),
     gapRate_(0)
@@ -55,6 +57,16 @@ Foam::vibratedBed::vibratedBed(const fvMesh& mesh)
     require(chi_ >= 0, "chi", "chi >= 0");
     require(g_.value() >= 0, "g", "g >= 0");
     require(omega_.value() > 0, "omega", "omega > 0");
+    require(speedBoundFactor_ > 1, "speedBoundFactor", "speedBoundFactor > 1");
+
+    // Gamma is the drive's peak over one period in units of g, whatever
+    // Function1 the drive is.
+    const scalar period = constant::mathematical::twoPi/omega_.value();
+    const label nSamples = 720;
+    for (label i = 0; i < nSamples; ++i)
+    {
+        drivePeak_ = max(drivePeak_, mag(drive_->value(period*i/nSamples)));
+    }
 
     Info<< "Granular bed: T = " << T_.value() << ", b = " << b_.value()
         << (idealGas() ? " (ideal-gas closure)" : "")
@@ -80,26 +92,25 @@ void Foam::vibratedBed::logDimensionlessGroups() const
             << nl << endl;
         return;
     }
-    const scalar period = constant::mathematical::twoPi/w;
-
-    // Gamma is the drive's peak over one period in units of g, whatever
-    // Function1 the drive is.
-    const label nSamples = 720;
-    scalar peak = 0;
-    for (label i = 0; i < nSamples; ++i)
-    {
-        peak = max(peak, mag(drive_->value(period*i/nSamples)));
-    }
-
     const vector span = mesh_.bounds().span();
     const scalar lengthUnit = g/sqr(w);
 
     Info<< "Dimensionless groups (units g/omega^2, 1/omega):"
-        << " Gamma = " << peak/g
+        << " Gamma = " << drivePeak_/g
         << ", L = " << span.x()/lengthUnit
         << ", H = " << span.z()/lengthUnit
         << ", R = " << sqr(g)/(pow3(w)*nu_.value())
         << ", T = " << T_.value()*sqr(w/g) << nl << endl;
+}
+
+
+Foam::scalar Foam::vibratedBed::modelSpeed(const scalar rhoMax) const
+{
+    const scalar soundSpeed = sqrt(T_.value())/(1 - b_.value()*rhoMax);
+    const scalar plateSpeed = drivePeak_/omega_.value();
+    const scalar fallSpeed = sqrt(2*g_.value()*mesh_.bounds().span().z());
+
+    return soundSpeed + plateSpeed + fallSpeed;
 }
 
 
@@ -233,6 +244,50 @@ void Foam::vibratedBed::checkBounded
             FatalError<< nl << exit(FatalError);
         }
     }
+
+    // No grain of this model outruns sound, the plate and a fall through the
+    // box together by an order of magnitude (the scenes reach Mach 2): a
+    // faster one is a run away, to be named before it empties a cell.
+    const scalar speedBound =
+        speedBoundFactor_*modelSpeed(gMax(rho.primitiveField()));
+    const scalar speed = gMax(mag(U.primitiveField())());
+    if (speed > speedBound)
+    {
+        stopDyingRun
+        (
+            rho,
+            U,
+            "a speed |U| = " + Foam::name(speed) + " exceeds "
+          + Foam::name(speedBoundFactor_) + " times the model's fastest"
+            " speed (sound + plate + fall through the box) = "
+          + Foam::name(speedBound)
+        );
+    }
+}
+
+
+void Foam::vibratedBed::stopDyingRun
+(
+    const volScalarField& rho,
+    const volVectorField& U,
+    const string& reason
+) const
+{
+    const label emptiest = findMin(rho.primitiveField());
+    const label fastest = findMax(mag(U.primitiveField())());
+
+    FatalErrorInFunction
+        << "stopping at time " << mesh_.time().timeName()
+        << ": the run is dying: " << reason.c_str() << nl
+        << "    smallest rho = " << rho[emptiest] << " in cell " << emptiest
+        << " at " << mesh_.C()[emptiest] << nl
+        << "    largest |U| = " << mag(U[fastest]) << " in cell " << fastest
+        << " at " << mesh_.C()[fastest];
+    if (Pstream::parRun())
+    {
+        FatalError<< " on processor " << Pstream::myProcNo();
+    }
+    FatalError<< nl << exit(FatalError);
 }
 
 

@@ -16,6 +16,7 @@ Description
         omega    [0 0 -1 0 0 0 0]  1;    // drive angular frequency (log only)
         drive    { type sine; ... }      // plate acceleration, a Function1
         plateContact  false;             // the paper's Lagrange multiplier
+        speedBoundFactor 10;             // optional: see checkBounded
     \endverbatim
 
     The body force per unit mass along z, in the frame of the box, is
@@ -74,6 +75,12 @@ class vibratedBed
         //- Cancel the body force while the bed rests on the plate
         bool plateContact_;
 
+        //- Peak of the drive over a period, [m/s^2]
+        scalar drivePeak_;
+
+        //- Largest speed, in units of the fastest speed of the model
+        scalar speedBoundFactor_;
+
         //- State of the bouncing block (plateContact only)
         bool resting_;
         scalar gap_;
@@ -84,6 +91,10 @@ class vibratedBed
 
         //- Log Gamma, L, H, R and T in the paper's units
         void logDimensionlessGroups() const;
+
+        //- Fastest speed of the model: sound at the densest cell, the
+        //  plate, and a fall through the box
+        scalar modelSpeed(const scalar rhoMax) const;
 
 
 public:
@@ -122,11 +133,21 @@ public:
         //  body force per unit mass at the new time
         dimensionedVector bodyForce();
 
-        //- Stop the run if rho <= 0, b rho >= 1 or a value is not finite
+        //- Stop the run if rho <= 0, b rho >= 1, a value is not finite, or
+        //  a speed exceeds speedBoundFactor times the model's fastest speed
         void checkBounded
         (
             const volScalarField& rho,
             const volVectorField& U
+        ) const;
+
+        //- Stop a run that is dying for the given reason, naming the
+        //  emptiest and the fastest cell
+        void stopDyingRun
+        (
+            const volScalarField& rho,
+            const volVectorField& U,
+            const string& reason
         ) const;
 };
 

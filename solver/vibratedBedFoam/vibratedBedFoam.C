@@ -46,7 +46,15 @@ Description
     \endtable
 
     Stops at once, naming the cell, the value and the time, if rho <= 0,
-    b rho >= 1 or any value is not finite.
+    b rho >= 1 or any value is not finite, and names a dying run before it
+    reaches those: a speed an order of magnitude beyond the model's fastest
+    (sound, plate and free fall together), or a time step cut below
+    minDeltaTFraction (1e-6) of maxDeltaT to meet the Courant limits.
+
+    Time schemes: any ddtScheme; with backward (second order) the previous
+    time level is written with every time (rho_0, U_0, phi_0), so that a
+    run continued from a written time takes the same steps as one that was
+    never stopped.
 
 \*---------------------------------------------------------------------------*/
 
@@ -78,9 +86,9 @@ int main(int argc, char *argv[])
 
     while (runTime.run())
     {
-        #include "readTimeControls.H"
-        #include "courantNo.H"
-        #include "setDeltaT.H"
+        #include "readCourantLimits.H"
+        #include "acousticCourantNo.H"
+        #include "setCourantDeltaT.H"
 
         ++runTime;
 
@@ -94,6 +102,8 @@ int main(int argc, char *argv[])
             if (pimple.firstIter())
             {
                 #include "rhoEqn.H"
+                bed.checkBounded(rho, U);
+                #include "closure.H"
             }
 
             #include "UEqn.H"
@@ -102,6 +112,9 @@ int main(int argc, char *argv[])
             while (pimple.correct())
             {
                 #include "pEqn.H"
+                #include "rhoEqn.H"
+                bed.checkBounded(rho, U);
+                #include "closure.H"
             }
         }
 

@@ -19,3 +19,22 @@ def replace_in(path: Path, old: str, new: str) -> None:
     text = path.read_text()
     assert old in text, f"{old!r} not in {path}"
     path.write_text(text.replace(old, new))
+
+
+def continue_run(case: Path, periods: float) -> None:
+    """Run a finished case on to ``periods``, from its last written time, as
+    a resumed sweep does (the solver starts from the latest time)."""
+    import subprocess
+
+    from pyanalysis.foam.environment import environ_with_foam
+
+    replace_in(case / "caseParameters", _entry(case, "periods"), f"periods     {periods:g};")
+    (case / "log.vibratedBedFoam").rename(case / "log.vibratedBedFoam.first")
+    subprocess.run(["vibratedBedFoam"], cwd=case, env=environ_with_foam(), check=True,
+                   capture_output=True)
+
+
+def _entry(case: Path, name: str) -> str:
+    match = re.search(rf"^{name}\s+[^;]*;", (case / "caseParameters").read_text(), flags=re.M)
+    assert match, f"no {name} in {case / 'caseParameters'}"
+    return match.group(0)

@@ -15,10 +15,10 @@ def test_tiny_study(tmp_path: Path) -> None:
     plan = study_plan(("convection",), meshes=(8, 16, 32), middle=8, presets=False)
     results = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
     assert len(results) == len(plan)
-    # On 8 x 8 the two largest Courant limits leave too few steps to fit the
-    # probe's tone: recorded as failures, the rest analysed without them.
+    # On 8 x 8 the largest Courant limit leaves too few steps to fit the
+    # probe's tone: recorded as a failure, the rest analysed without it.
     failed = {r["label"]: r["failed"] for r in results if "failed" in r}
-    assert set(failed) == {"Co 2 acoustic 8", "Co 4 acoustic 16"}
+    assert set(failed) == {"Co 4 acoustic 16"}
     assert all(reason.startswith("not measurable") for reason in failed.values())
     analysis = analyse_study(results)["convection"]
 

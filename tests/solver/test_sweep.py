@@ -27,7 +27,8 @@ TINY = {"nx": 12, "nz": 12, "periods": 6, "averageFrom": 2, "writeEvery": 2}
 
 def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
     seed = Seed(field="rho", shape="mode", m=2, amplitude=1e-2)
-    specs = plan_cases({"Gamma": [0.9, 1.3], "sideWalls": ["cyclic"]}, TINY | {"periods": 8}, seed)
+    specs = plan_cases({"Gamma": [0.9, 1.3], "sideWalls": ["cyclic"]}, TINY | {"periods": 16},
+                       seed)
     summary = run_sweep(specs, tmp_path, workers=2, progress=False)
     assert summary.failed == [] and len(summary.done) == 2
     table = read_results(tmp_path)
@@ -46,9 +47,10 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
         assert abs(row["mass_drift"]) < 1e-10
         assert row["growth"]["signal"].startswith("v_z mode m = 2")
         rms = row["growth"]["period_rms"]
-        assert len(rms) == 8
+        assert len(rms) == 16
         # Below the Floquet onset of m = 2 (1.556) the seeded mode decays,
-        # here fast enough on 12 x 12 to reach the solver's asymmetry floor.
+        # by 15-25 times in 16 periods on 12 x 12 (the first-order Euler
+        # step of the old template damped it 200 times in 8).
         assert rms[-1] < 0.1 * rms[0]
         assert row["growth"]["stopped"] == "noise floor" or row["growth_exponent"] < 0
         # The VTU holds the full-precision mean flux of the last write.
