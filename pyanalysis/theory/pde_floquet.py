@@ -1,0 +1,329 @@
+"""Linear stability of the x-uniform bouncing state: Floquet analysis of the full equations.
+
+Pure numpy/scipy, no I/O.  A perturbation of one horizontal wavenumber k of
+the state of :mod:`pyanalysis.theory.pde_base`,
+
+    rho = rho0(z, t) + rho1(z, t) cos kx,   w = w0 + w1 cos kx,   u = u1 sin kx,
+
+fits a box with slip side walls for k = m pi/L (u = 0 and dw/dx = 0 on the
+walls) and a periodic box for k = 2 m pi/L.  Linearised about the base,
+
+    d(rho1)/dt = -d(rho0 w1 + rho1 w0)/dz - k rho0 u1
+    d(u1)/dt = -w0 du1/dz + k c0^2 rho1/rho0
+               + nu [d2u1/dz2 - k^2 u1 - chi k (k u1 + dw1/dz)]
+    d(w1)/dt = -d(w0 w1)/dz - d(c0^2 rho1)/dz/rho0 + (dP0/dz) rho1/rho0^2
+               + nu [(1 + chi) d2w1/dz2 - k^2 w1 + chi k du1/dz]
+
+with c0^2 = P'(rho0), w1 = 0 on the plate and the lid and u1 = 0 there (the
+solver's top and bottom walls are no-slip).  The discretisation is the exact
+linearisation of the base state's scheme (the same staggered grid, u1 at
+the cell centres, the same TR-BDF2 stages about the recorded base states),
+so that at k = 0 the linear map is the derivative of the discrete one-period
+map.  Its leading eigenvalues, the Floquet multipliers mu, come from Arnoldi
+iteration (ARPACK through :func:`scipy.sparse.linalg.eigs`) with the
+one-period map as the operator; the growth exponent is ln|mu|/(2 pi) per
+unit time.
+
+Linear unknowns, cell by cell: ``(rho1_0, u1_0, w1_1, rho1_1, u1_1, w1_2,
+..., rho1_{nz-1}, u1_{nz-1})``, a band of three diagonals on each side.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg.lapack import dgbtrf, dgbtrs
+from scipy.sparse.linalg import LinearOperator, eigs, gmres
+
+from pyanalysis.errors import ParameterError, check_in_range, check_integer
+from pyanalysis.theory.pde_base import (
+    _GAMMA_WEIGHT,
+    _HALF_GAMMA,
+    _START_WEIGHT,
+    BaseState,
+    Derivatives,
+    derivatives,
+)
+
+__all__ = [
+    "FloquetMode",
+    "FloquetResult",
+    "linear_size",
+    "PeriodMap",
+    "floquet_modes",
+    "newton_step",
+]
+
+logger = logging.getLogger(__name__)
+
+Array = NDArray[np.float64]
+
+_BAND = 3  # diagonals on either side
+
+
+def linear_size(nz: int) -> int:
+    """Unknowns of the linear problem on ``nz`` cells."""
+    return 3 * nz - 1
+
+
+def _linear_jacobian(d: Derivatives, k: float, nu: float, chi: float, h: float) -> Array:
+    """The Jacobian J_k of the linear equations in band storage (row u + i - j),
+    for every state along the leading axis of ``d``'s entries."""
+    levels, nz = d.rho.shape
+    n = linear_size(nz)
+    ab = np.zeros((levels, 2 * _BAND + 1, n))
+    cells = np.arange(nz)
+    faces = np.arange(1, nz)
+    i_rho, i_u, i_w = 3 * cells, 3 * cells + 1, 3 * faces - 1
+
+    def put(rows: Array, offset: int, values: Array | float) -> None:
+        values = np.broadcast_to(values, (levels, rows.size))
+        cols = rows + offset
+        ok = (cols >= 0) & (cols < n)
+        ab[:, _BAND - offset, cols[ok]] += values[:, ok]
+
+    # Mass of cell j: the base scheme's derivatives, and the horizontal flux
+    put(i_rho, -3, d.mass_rho_below)
+    put(i_rho, 0, d.mass_rho)
+    put(i_rho, 3, d.mass_rho_above)
+    put(i_rho, -1, d.mass_w_below)
+    put(i_rho, 2, d.mass_w_above)
+    put(i_rho, 1, -k * d.rho)
+
+    # Vertical momentum of face i: the base scheme's, and the transverse terms
+    put(i_w, -3, d.mom_w_below)
+    put(i_w, 0, d.mom_w - nu * k**2)
+    put(i_w, 3, d.mom_w_above)
+    put(i_w, -2, d.mom_rho_below)
+    put(i_w, 1, d.mom_rho_above)
+    put(i_w, -1, -nu * chi * k / h)  # u1 of the cell below
+    put(i_w, 2, nu * chi * k / h)    # u1 of the cell above
+
+    # Horizontal momentum of cell j; u1 = 0 on plate and lid by odd ghosts
+    w_centre = 0.5 * (d.w[:, :-1] + d.w[:, 1:])
+    below = w_centre / (2.0 * h) + nu / h**2
+    above = -w_centre / (2.0 * h) + nu / h**2
+    diagonal = np.full((levels, nz), -2.0 * nu / h**2 - nu * k**2 * (1.0 + chi))
+    diagonal[:, 0] -= below[:, 0]     # ghost u1_{-1} = -u1_0
+    diagonal[:, -1] -= above[:, -1]   # ghost u1_nz = -u1_{nz-1}
+    put(i_u, -3, np.where(cells > 0, below, 0.0))
+    put(i_u, 0, diagonal)
+    put(i_u, 3, np.where(cells < nz - 1, above, 0.0))
+    put(i_u, -1, k * d.sound2 / d.rho)
+    # -nu chi k dw1/dz at the centre, from the faces below (j) and above (j + 1)
+    put(i_u, -2, np.where(cells > 0, nu * chi * k / h, 0.0))
+    put(i_u, 1, np.where(cells < nz - 1, -nu * chi * k / h, 0.0))
+    return ab
+
+
+def _apply(ab: Array, x: Array) -> Array:
+    """The banded matrix of ``ab`` times ``x``."""
+    n = x.size
+    y = ab[_BAND] * x
+    for offset in range(1, _BAND + 1):
+        # Above the diagonal: A[i, i + offset] = ab[BAND - offset, i + offset]
+        y[:n - offset] += ab[_BAND - offset, offset:] * x[offset:]
+        # Below: A[i + offset, i] = ab[BAND + offset, i]
+        y[offset:] += ab[_BAND + offset, :n - offset] * x[:n - offset]
+    return y
+
+
+class PeriodMap:
+    """The linear map of a perturbation of wavenumber ``k`` over the recorded period.
+
+    Every stage's matrix I - (gamma h/2) J_k is factorised once, so that a
+    product costs two banded triangular solves a step.  J_k x at the start of
+    a step is not formed: the step before solved (I - s J_k) x = r, so
+    s J_k x = x - r.
+
+    Parameters
+    ----------
+    base : BaseState
+    k : float
+        Horizontal wavenumber, ``k >= 0``.
+
+    Attributes
+    ----------
+    size : int
+        Unknowns, :func:`linear_size` of the base's cells.
+    """
+
+    def __init__(self, base: BaseState, k: float) -> None:
+        self.k = check_in_range("k", k, 0.0, math.inf, low_inclusive=True)
+        p, grid = base.params, base.grid
+        h = grid.spacing(p.H)
+        self.steps = grid.steps
+        self.scale = _HALF_GAMMA * grid.dt
+        self.size = linear_size(grid.nz)
+
+        def jacobians(states: Array) -> Array:
+            return _linear_jacobian(derivatives(states, p, h), self.k, p.nu, p.chi, h)
+
+        self._start = jacobians(base.states[:1])[0]
+        self._factors: list[tuple[Array, Array]] = []
+        # Stage and end of each step, in the order the product uses them;
+        # assembled a hundred levels at a time to bound the memory.
+        levels = np.empty((2 * grid.steps, base.states.shape[1]))
+        levels[0::2] = base.stages
+        levels[1::2] = base.states[1:]
+        for first in range(0, levels.shape[0], 100):
+            for jac in jacobians(levels[first:first + 100]):
+                system = np.zeros((3 * _BAND + 1, self.size))
+                system[_BAND:] = -self.scale * jac
+                system[2 * _BAND] += 1.0
+                lu, pivots, info = dgbtrf(system, _BAND, _BAND, overwrite_ab=True)
+                if info != 0:
+                    raise ParameterError("base", "a stage matrix", "a regular system",
+                                         f"LAPACK dgbtrf info {info}")
+                self._factors.append((lu, pivots))
+
+    def _solve(self, level: int, rhs: Array) -> Array:
+        lu, pivots = self._factors[level]
+        x, _ = dgbtrs(lu, _BAND, _BAND, rhs, pivots)
+        return x
+
+    def __call__(self, x: Array) -> Array:
+        """M x."""
+        x = np.asarray(x, dtype=float).ravel()
+        start = x + self.scale * _apply(self._start, x)
+        for n in range(self.steps):
+            stage = self._solve(2 * n, start)
+            rhs = _GAMMA_WEIGHT * stage - _START_WEIGHT * x
+            x = self._solve(2 * n + 1, rhs)
+            start = 2.0 * x - rhs  # x + s J x, with s J x = x - rhs
+        return x
+
+
+@dataclass(frozen=True)
+class FloquetMode:
+    """One Floquet multiplier of the one-period map.
+
+    Attributes
+    ----------
+    multiplier : complex
+        mu: a perturbation of this mode is multiplied by mu every period.
+    exponent : float
+        ln|mu|/(2 pi): growth rate per unit time (positive: unstable).
+    kind : str
+        ``real positive`` (the mode keeps its sign period to period),
+        ``real negative`` (subharmonic: it flips every period) or
+        ``complex`` (a pair; the mode drifts in phase).
+    """
+
+    multiplier: complex
+    exponent: float
+    kind: str
+
+
+@dataclass(frozen=True)
+class FloquetResult:
+    """The leading Floquet multipliers at one wavenumber.
+
+    Attributes
+    ----------
+    k : float
+        The horizontal wavenumber.
+    modes : tuple of FloquetMode
+        By decreasing |mu| (a complex pair once).
+    matvecs : int
+        One-period linear integrations that Arnoldi used.
+    """
+
+    k: float
+    modes: tuple[FloquetMode, ...]
+    matvecs: int
+
+    @property
+    def leading(self) -> FloquetMode:
+        """The mode of largest |mu|."""
+        return self.modes[0]
+
+
+def _classify(mu: complex) -> str:
+    if abs(mu.imag) <= 1e-8 * abs(mu):
+        return "real positive" if mu.real > 0 else "real negative"
+    return "complex"
+
+
+def floquet_modes(base: BaseState, k: float, count: int = 4,
+                  tolerance: float = 1e-10) -> FloquetResult:
+    """The ``count`` leading Floquet multipliers of wavenumber ``k``.
+
+    Parameters
+    ----------
+    base : BaseState
+        From :func:`pyanalysis.theory.pde_base.periodic_state`.
+    k : float
+        Horizontal wavenumber, ``k >= 0``.  At k = 0 the perturbations keep
+        their mass: a change of mass moves the state to the periodic state of
+        another mass (multiplier 1), which is left out.
+    count : int
+        Multipliers wanted, ``count >= 1``.
+    tolerance : float
+        ARPACK's relative accuracy of the multipliers.
+
+    Returns
+    -------
+    FloquetResult
+    """
+    count = check_integer("count", count, 1)
+    apply = PeriodMap(base, k)
+    n = apply.size
+    calls = 0
+
+    def without_mass(x: Array) -> Array:
+        x = x.copy()
+        x[0::3] -= x[0::3].mean()
+        return x
+
+    def counted(x: Array) -> Array:
+        nonlocal calls
+        calls += 1
+        return without_mass(apply(without_mass(x))) if k == 0 else apply(x)
+
+    operator = LinearOperator((n, n), matvec=counted, dtype=float)
+    start = np.random.default_rng(12345).standard_normal(n)
+    values = eigs(operator, k=min(count + 1, n - 2), which="LM", tol=tolerance, v0=start,
+                  ncv=min(n - 1, max(2 * count + 3, 20)), return_eigenvectors=False)
+    modes: list[FloquetMode] = []
+    for mu in sorted((complex(v) for v in values), key=lambda v: (-abs(v), -v.imag)):
+        if any(abs(m.multiplier - mu.conjugate()) <= 1e-8 * abs(mu) for m in modes):
+            continue  # the partner of a complex pair
+        modes.append(FloquetMode(mu, math.log(abs(mu)) / (2 * math.pi), _classify(mu)))
+    logger.debug("Floquet k = %g: %s (%d matvecs)", k, modes[0], calls)
+    return FloquetResult(k, tuple(modes[:count]), calls)
+
+
+def newton_step(y: Array, base: BaseState, tolerance: float = 1e-8) -> Array:
+    """One Newton step towards the periodic state: solve (M - I) d = -(Phi(y) - y).
+
+    ``base`` is the period recorded from ``y``, so that ``Phi(y)`` is its last
+    state and ``M`` (the k = 0 linear map) the derivative of the period map
+    at ``y``.  GMRES on the density and vertical velocity; the system is
+    singular in the direction of a change of mass, which the right-hand side
+    (mass is conserved) does not have.
+    """
+    apply = PeriodMap(base, 0.0)
+    n = apply.size
+    keep = np.ones(n, dtype=bool)
+    keep[1::3] = False  # u1: not part of the x-uniform state
+
+    def lift(v: Array) -> Array:
+        x = np.zeros(n)
+        x[keep] = v
+        return x
+
+    residual = base.states[-1] - y
+    size = residual.size
+    operator = LinearOperator((size, size), dtype=float,
+                              matvec=lambda v: apply(lift(v))[keep] - v)
+    correction, info = gmres(operator, -residual, rtol=tolerance, restart=60, maxiter=10)
+    if info < 0:
+        raise ParameterError("base", "the one-period map", "a well-posed Newton system",
+                             "GMRES broke down")
+    logger.debug("Newton step: |residual| %.3g, GMRES info %d", np.max(np.abs(residual)), info)
+    return y + correction

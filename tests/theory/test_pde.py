@@ -1,0 +1,105 @@
+"""The PDE's own linear stability against closed forms and its own nonlinear map.
+
+Coarse grids and a viscous bed keep these fast; the convergence of the
+scene's exponents (800 cells and more) is a slow test.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pyanalysis.errors import ParameterError
+from pyanalysis.theory.continuum import shear_decay_rate, standing_wave
+from pyanalysis.theory.pde_base import (BaseState, BedParameters, Grid, hydrostatic_state,
+                                        march, periodic_state)
+from pyanalysis.theory.pde_floquet import PeriodMap, floquet_modes, linear_size
+
+
+def recorded_period(params: BedParameters, grid: Grid, y: np.ndarray) -> BaseState:
+    """One period from ``y``, recorded for the linear map (not necessarily periodic)."""
+    _, states, stages = march(y, params, grid, record=True)
+    return BaseState(params, grid, states, stages, math.nan, 0)
+
+
+def test_a_resting_bed_stays_at_rest() -> None:
+    params = BedParameters(gamma=0.0, b=0.5)
+    grid = Grid(64, 64)
+    y = hydrostatic_state(params, grid.nz)
+    assert y[0::2].mean() == pytest.approx(1.0, rel=1e-12)
+    after, _, _ = march(y, params, grid)
+    assert np.max(np.abs(after[1::2])) < 1e-12
+    assert np.max(np.abs(after - y)) < 1e-12
+
+
+@pytest.mark.parametrize("chi", [0.0, 1.0])
+def test_sound_and_shear_modes_have_their_closed_forms(chi: float) -> None:
+    """Without gravity the rest state's multipliers at k = 0 are those of the
+    vertical sound mode (frequency c K, decay nu (1 + chi) K^2/2) and of the
+    horizontal shear mode (decay nu K^2), K = pi/H; the frequency is seen
+    modulo the drive's, once a period."""
+    params = BedParameters(gamma=0.0, g=0.0, chi=chi)
+    errors = []
+    for nz in (50, 100):
+        grid = Grid(nz, 2 * nz)
+        base = recorded_period(params, grid, hydrostatic_state(params, nz))
+        modes = floquet_modes(base, 0.0, count=3).modes
+        K = math.pi / params.H
+        wave = standing_wave(K, T=params.T, b=0.0, rho0=1.0, nu=params.nu, chi=chi)
+        sound = next(m for m in modes if m.kind == "complex")
+        shear = next(m for m in modes if m.kind == "real positive")
+        phase = abs(math.atan2(sound.multiplier.imag, sound.multiplier.real))
+        expected_phase = abs(math.remainder(2 * math.pi * wave.omega, 2 * math.pi))
+        errors.append((sound.exponent + wave.decay, phase - expected_phase))
+        assert sound.exponent == pytest.approx(-wave.decay, rel=2e-3)
+        assert phase == pytest.approx(expected_phase, rel=5e-2)
+        assert shear.exponent == pytest.approx(-shear_decay_rate(K, params.nu), rel=2e-3)
+    # Second order in space and time: halving both quarters the error
+    assert abs(errors[1][1]) < 0.3 * abs(errors[0][1])
+
+
+def test_the_linear_map_is_the_derivative_of_the_period_map() -> None:
+    """At k = 0 the linear map M and two nonlinear periods from y and y + eps v
+    agree to second order in eps: |Phi(y + eps v) - Phi(y) - eps M v| = O(eps^2)."""
+    params = BedParameters(gamma=0.5, R=1.0)
+    grid = Grid(100, 200)
+    y, _, _ = march(hydrostatic_state(params, grid.nz), params, grid, periods=2)
+    base = recorded_period(params, grid, y)
+    v = np.random.default_rng(1).standard_normal(y.size)
+    v[0::2] -= v[0::2].mean()
+    keep = np.ones(linear_size(grid.nz), dtype=bool)
+    keep[1::3] = False  # the horizontal velocity, absent at k = 0
+    x = np.zeros(keep.size)
+    x[keep] = v
+    mv = PeriodMap(base, 0.0)(x)[keep]
+    assert np.max(np.abs(PeriodMap(base, 0.0)(x)[~keep])) == 0.0
+    remainders = []
+    for eps in (1e-3, 1e-4):
+        perturbed, _, _ = march(y + eps * v, params, grid)
+        remainders.append(np.max(np.abs(perturbed - base.states[-1] - eps * mv)))
+    assert remainders[0] < 1e-3 * np.max(np.abs(mv)) * 1e-3
+    assert remainders[1] == pytest.approx(remainders[0] / 100, rel=0.05)
+
+
+def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
+    params = BedParameters(gamma=1.2, R=1.0)
+    base = periodic_state(params, Grid(100, 200), tolerance=1e-9)
+    assert base.periodicity <= 1e-9
+    assert base.states.shape == (201, 199) and base.stages.shape == (200, 199)
+    assert np.max(np.abs(base.states[-1] - base.states[0])) <= 1e-9 * np.max(base.states)
+    # Mass is conserved to round-off at every step
+    mass = base.density.sum(axis=1)
+    assert np.max(np.abs(mass / mass[0] - 1)) < 1e-13
+    s = base.summary()
+    assert s["density_ratio"] > 1 and s["mach"] >= s["mach_local"] > 0
+
+
+def test_bad_parameters_name_themselves() -> None:
+    with pytest.raises(ParameterError, match="b"):
+        BedParameters(gamma=1.2, b=1.5)
+    with pytest.raises(ParameterError, match="nz"):
+        Grid(nz=2)
+    with pytest.raises(ParameterError, match="gamma"):
+        BedParameters(gamma=-1.0)
