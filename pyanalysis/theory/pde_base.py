@@ -164,6 +164,24 @@ class Grid:
         """Cell height H/nz."""
         return H / self.nz
 
+    @classmethod
+    def resolving(cls, params: BedParameters, fineness: float = 1.0) -> Grid:
+        """The grid that resolves the shocks of ``params``.
+
+        A shock is about nu (1 + chi)/c wide (c at the mean density): the cell
+        is 0.4 of that, and the step the time sound takes to cross two cells,
+        at least 400 a period; both over ``fineness``, rounded up to multiples
+        of 16.  For the paper's scene (nu = 0.1, c = 3.16) that is 800 cells
+        and 800 steps a period, where the exponents have converged in the
+        step to 6e-4 of their value (README).
+        """
+        fineness = check_positive("fineness", fineness)
+        c = math.sqrt(float(params.pressure_slope(np.array(params.rho_mean))))
+        h = 0.4 * params.nu * (1.0 + params.chi) / c / fineness
+        nz = 16 * math.ceil(params.H / h / 16 - 1e-9)
+        steps = 16 * math.ceil(max(400 * fineness, math.pi * c * nz / params.H) / 16 - 1e-9)
+        return cls(nz, steps)
+
 
 def _split(y: Array, nz: int) -> tuple[Array, Array]:
     """Densities of the cells and velocities of all faces (zero on the walls),
@@ -497,6 +515,7 @@ class BaseState:
 
 
 def periodic_state(params: BedParameters, grid: Grid | None = None, *,
+                   start: Array | None = None,
                    tolerance: float = 1e-9, max_periods: int = 400,
                    newton: Callable[[Array, BaseState], Array] | None = None,
                    progress: Callable[[int, float], None] | None = None) -> BaseState:
@@ -506,7 +525,10 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
     ----------
     params : BedParameters
     grid : Grid, optional
-        The resolution (default 800 cells, 1600 steps a period).
+        The resolution (default :meth:`Grid.resolving` ``params``).
+    start : array, optional
+        The state to march from (e.g. the periodic state of a nearby drive,
+        rescaled to this mean density); the hydrostatic bed by default.
     tolerance : float
         Stop when max |y(t + 2 pi) - y(t)| <= tolerance max |y|.
     max_periods : int
@@ -523,10 +545,15 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
     ParameterError
         If the state does not repeat to the tolerance within ``max_periods``.
     """
-    grid = grid or Grid()
+    grid = grid or Grid.resolving(params)
     tolerance = check_positive("tolerance", tolerance)
     max_periods = check_integer("max_periods", max_periods, 1)
-    y = hydrostatic_state(params, grid.nz)
+    if start is None:
+        y = hydrostatic_state(params, grid.nz)
+    elif start.shape != (2 * grid.nz - 1,):
+        raise ParameterError("start", start.shape, f"a state of shape ({2 * grid.nz - 1},)")
+    else:
+        y = np.array(start, dtype=float)
     change = math.inf
     for period in range(1, max_periods + 1):
         start = y

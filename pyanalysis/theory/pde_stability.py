@@ -24,7 +24,6 @@ from pyanalysis.theory.pde_floquet import FloquetMode, floquet_modes
 
 __all__ = [
     "SIDES",
-    "DEFAULT_GRID",
     "wavenumber",
     "ModeExponent",
     "PdeStability",
@@ -38,9 +37,6 @@ logger = logging.getLogger(__name__)
 #: Side walls, and the wavenumbers that fit them.
 SIDES = ("slip", "cyclic")
 
-#: The resolution whose exponents are converged to 3 significant digits
-#: for the paper's scene (see the README's convergence table).
-DEFAULT_GRID = Grid(nz=800, steps=1600)
 
 
 def wavenumber(m: int, L: float, sides: str = "slip") -> float:
@@ -105,7 +101,7 @@ class PdeStability:
 
 
 def pde_stability(params: BedParameters, modes: Sequence[int], L: float = 10.0,
-                  sides: str = "slip", grid: Grid = DEFAULT_GRID, count: int = 3,
+                  sides: str = "slip", grid: Grid | None = None, count: int = 3,
                   base: BaseState | None = None, tolerance: float = 1e-9) -> PdeStability:
     """Leading Floquet multipliers of the modes ``modes`` about the periodic state.
 
@@ -117,8 +113,9 @@ def pde_stability(params: BedParameters, modes: Sequence[int], L: float = 10.0,
     L : float
         Box width.
     sides : {"slip", "cyclic"}
-    grid : Grid
-        Resolution of the base state and of the perturbations.
+    grid : Grid, optional
+        Resolution of the base state and of the perturbations;
+        :meth:`Grid.resolving` ``params`` by default.
     count : int
         Multipliers per mode.
     base : BaseState, optional
@@ -129,6 +126,7 @@ def pde_stability(params: BedParameters, modes: Sequence[int], L: float = 10.0,
     if not modes:
         raise ParameterError("modes", list(modes), "one or more mode numbers")
     ks = [(check_integer("m", m, 1), wavenumber(m, L, sides)) for m in modes]
+    grid = grid or Grid.resolving(params)
     if base is None:
         base = periodic_state(params, grid, tolerance=tolerance)
     elif base.params != params or base.grid != grid:
@@ -165,7 +163,7 @@ class PdeOnset:
 
 def pde_onset(params: BedParameters, modes: Sequence[int], low: float, high: float,
               tolerance: float = 1e-3, scan: int = 5, L: float = 10.0, sides: str = "slip",
-              grid: Grid = DEFAULT_GRID,
+              fineness: float = 1.0,
               progress: Callable[[float, float, int], None] | None = None) -> PdeOnset:
     """Scan Gamma over [low, high], then bisect the first sign change of the largest exponent.
 
@@ -182,6 +180,8 @@ def pde_onset(params: BedParameters, modes: Sequence[int], low: float, high: flo
     scan : int
         Evenly spaced drives of the first pass, ``scan >= 2``; a band of
         instability narrower than their spacing can be missed.
+    fineness : float
+        Of :meth:`Grid.resolving`, at each drive.
     progress : callable, optional
         Called with each drive, its largest exponent and mode.
     """
@@ -194,7 +194,8 @@ def pde_onset(params: BedParameters, modes: Sequence[int], low: float, high: flo
     samples: list[tuple[float, float, int]] = []
 
     def largest(gamma: float) -> float:
-        result = pde_stability(replace(params, gamma=gamma), modes, L, sides, grid, count=1)
+        at = replace(params, gamma=gamma)
+        result = pde_stability(at, modes, L, sides, Grid.resolving(at, fineness), count=1)
         top = result.largest
         if not math.isfinite(top.exponent):
             raise ParameterError("gamma", gamma, "a drive with a finite exponent",

@@ -1,0 +1,176 @@
+"""Maps of the PDE's growth exponent over the drive and one more parameter.
+
+Each point of a map is a periodic x-uniform state
+(:func:`pyanalysis.theory.pde_base.periodic_state`) and the leading Floquet
+exponents of its horizontal modes (:func:`pyanalysis.theory.pde_stability.pde_stability`);
+the map's answer is where the largest of them is positive, and the drive
+Gamma_c(x) at which it first changes sign along each column.  Columns (one
+value of the second parameter, the drives in ascending order, each state
+marched from the one before) run in parallel worker processes; the table
+``map_<axis>.json`` is rewritten atomically after every column, and a
+rerun skips the columns already there.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pyanalysis import jsonout
+from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
+from pyanalysis.theory.pde_base import BedParameters, Grid, periodic_state
+from pyanalysis.theory.pde_stability import pde_stability
+
+__all__ = ["AXES", "column", "crossing", "stability_map", "largest_exponent", "exponent_grid"]
+
+logger = logging.getLogger(__name__)
+
+#: Parameters a map can run along, besides the drive.
+AXES = ("H", "T", "R", "b", "chi")
+
+
+def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float],
+           modes: Sequence[int], L: float, sides: str, fineness: float) -> list[dict[str, Any]]:
+    """The points of one column: ``axis = value``, every drive of ``gammas`` in order."""
+    points: list[dict[str, Any]] = []
+    previous = None
+    for gamma in sorted(gammas):
+        params = replace(base, gamma=float(gamma), **{axis: float(value)})
+        grid = Grid.resolving(params, fineness)
+        started = time.perf_counter()
+        try:
+            state = periodic_state(params, grid, start=previous, tolerance=1e-9)
+            result = pde_stability(params, modes, L, sides, grid, count=2, base=state)
+        except ParameterError as exc:
+            points.append({axis: value, "gamma": float(gamma), "failed": str(exc),
+                           "grid": [grid.nz, grid.steps]})
+            previous = None
+            continue
+        previous = state.states[-1]
+        top = result.largest
+        points.append({
+            axis: value, "gamma": float(gamma), "grid": [grid.nz, grid.steps],
+            "exponents": {str(e.m): e.exponent for e in result.exponents},
+            "kinds": {str(e.m): e.modes[0].kind for e in result.exponents},
+            "largest": top.exponent, "mode": top.m, "base": result.base,
+            "periods": state.periods_marched, "seconds": time.perf_counter() - started,
+        })
+        logger.info("%s = %g, Gamma = %g: largest exponent %.4g (m = %d)", axis, value,
+                    gamma, top.exponent, top.m)
+    return points
+
+
+def crossing(points: Sequence[dict[str, Any]]) -> float | None:
+    """The first drive where the largest exponent turns non-negative, by linear
+    interpolation between the two drives around it; None if it never does."""
+    ok = sorted((p for p in points if "largest" in p), key=lambda p: p["gamma"])
+    for a, b in zip(ok, ok[1:]):
+        if a["largest"] < 0 <= b["largest"]:
+            return a["gamma"] + (b["gamma"] - a["gamma"]) * -a["largest"] / (b["largest"]
+                                                                           - a["largest"])
+    if ok and ok[0]["largest"] >= 0:
+        return ok[0]["gamma"]
+    return None
+
+
+def stability_map(out: str | Path, axis: str, values: Sequence[float], gammas: Sequence[float],
+                  modes: Sequence[int] = (1, 2, 3, 4), base: BedParameters | None = None,
+                  L: float = 10.0, sides: str = "slip", fineness: float = 1.0,
+                  workers: int = 2) -> dict[str, Any]:
+    """Compute (or complete) the map of the largest exponent over ``axis`` and Gamma.
+
+    Parameters
+    ----------
+    out : path
+        Folder of ``map_<axis>.json``.
+    axis : str
+        One of :data:`AXES`.
+    values, gammas : sequence of float
+        The columns and the drives of each.
+    modes : sequence of int
+        Modes over which the largest exponent is taken.
+    base : BedParameters, optional
+        The other parameters (the paper's scene by default).
+    L, sides, fineness
+        Box width, ``slip`` or ``cyclic``, and the resolution's factor.
+    workers : int
+        Columns computed at once.
+
+    Returns
+    -------
+    dict
+        The table: the settings, every point, and per column ``gamma_c``
+        (None where the largest exponent keeps its sign) and the largest
+        exponent found.
+    """
+    axis = check_choice("axis", axis, AXES)
+    workers = check_integer("workers", workers, 1)
+    fineness = check_positive("fineness", fineness)
+    if not values or not gammas:
+        raise ParameterError("values", f"{len(values)} values, {len(gammas)} drives",
+                             "at least one of each")
+    base = base or BedParameters(gamma=1.0)
+    out = Path(out)
+    path = out / f"map_{axis}.json"
+    table: dict[str, Any] = {"axis": axis, "values": list(map(float, values)),
+                             "gammas": sorted(map(float, gammas)), "modes": list(modes),
+                             "base": asdict(base), "L": L, "sides": sides,
+                             "fineness": fineness, "points": []}
+    if path.is_file():
+        settings = ("gammas", "modes", "base", "L", "sides", "fineness")
+        old = json.loads(path.read_text())
+        if {k: old.get(k) for k in settings} == json.loads(jsonout.dumps(
+                {k: table[k] for k in settings})):
+            table["points"] = old["points"]
+    done = {p[axis] for p in table["points"]}
+    todo = [v for v in map(float, values) if v not in done]
+    with ProcessPoolExecutor(max_workers=min(workers, max(1, len(todo)))) as pool:
+        futures = [pool.submit(column, base, axis, v, table["gammas"], list(modes), L, sides,
+                               fineness) for v in todo]
+        for future in as_completed(futures):
+            table["points"] += future.result()
+            table["columns"] = _columns(table, axis)
+            jsonout.write(path, table)
+    table["columns"] = _columns(table, axis)
+    jsonout.write(path, table)
+    return table
+
+
+def _columns(table: dict[str, Any], axis: str) -> list[dict[str, Any]]:
+    columns = []
+    for value in table["values"]:
+        points = [p for p in table["points"] if p[axis] == value and "largest" in p]
+        if not points:
+            continue
+        top = max(points, key=lambda p: p["largest"])
+        columns.append({axis: value, "gamma_c": crossing(points),
+                        "largest": top["largest"], "at_gamma": top["gamma"],
+                        "mode": top["mode"],
+                        "failed": sum(1 for p in table["points"]
+                                      if p[axis] == value and "failed" in p)})
+    return sorted(columns, key=lambda c: c[axis])
+
+
+def largest_exponent(table: dict[str, Any]) -> float:
+    """The largest exponent anywhere on a map (NaN for an empty one)."""
+    values = [p["largest"] for p in table["points"] if "largest" in p]
+    return max(values) if values else math.nan
+
+
+def exponent_grid(table: dict[str, Any]) -> np.ndarray:
+    """The largest exponent as an array (values x gammas), NaN where missing."""
+    axis = table["axis"]
+    grid = np.full((len(table["values"]), len(table["gammas"])), math.nan)
+    for p in table["points"]:
+        if "largest" in p:
+            grid[table["values"].index(p[axis]), table["gammas"].index(p["gamma"])] = p["largest"]
+    return grid
