@@ -13,17 +13,16 @@ to an extreme, on a coarse mesh.  A run has one of four outcomes
   guards of rho <= 0, b rho >= 1 and non-finite values, or a bad input);
 - ``unbounded``: it finished but broke one of the bounds above, a defect;
 - ``hang``: it did not finish within the timeout and was stopped, a defect.
+
+The cases run as one campaign (:func:`run_extremes`), whose measures are
+each run's records and, for a finished one, its classification.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import os
-import re
-import signal
-import subprocess
-import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,10 +30,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from pyanalysis.errors import check_positive
-from pyanalysis.foam import make_case, read_total_mass
-from pyanalysis.foam import fatal_message
-from pyanalysis.foam.environment import environ_with_foam, require_solver
+from pyanalysis.campaign.plan import CaseSpec
+from pyanalysis.campaign.run import run_campaign
+from pyanalysis.errors import check_choice, check_positive
+from pyanalysis.foam.case import read_parameters
+from pyanalysis.foam.fields import find_non_finite
+from pyanalysis.foam.tables import read_extrema, read_total_mass
 
 __all__ = [
     "GROWTH_LIMIT",
@@ -44,6 +45,7 @@ __all__ = [
     "Outcome",
     "growth_ratio",
     "classify",
+    "run_extremes",
     "run_extreme",
 ]
 
@@ -53,9 +55,6 @@ logger = logging.getLogger(__name__)
 GROWTH_LIMIT = 1.5
 #: Largest allowed relative deviation of the total mass.
 MASS_TOLERANCE = 1e-10
-
-# How C++ streams print a non-finite double: nan, -nan, inf, -inf
-_NON_FINITE = re.compile(r"(?<![A-Za-z])-?(?:nan|inf)(?![A-Za-z])", re.I)
 
 # Ten periods: the growth measure compares periods 9-10 with 3-4, after
 # the start from a uniform bed at rest has settled (two periods do not tell
@@ -175,69 +174,66 @@ def classify(mass: ArrayLike, rho_min: ArrayLike, growth: float,
     return "bounded", f"mass deviation {deviation:.1e}, rho min {r.min():.3g}, growth {growth:.2f}"
 
 
-def _outputs_finite(case: Path) -> bool:
-    """No 'nan' or 'inf' in any function-object table or written field."""
-    files = [f for f in (case / "postProcessing").rglob("*") if f.is_file()]
-    files += [f for d in case.iterdir() if d.is_dir() and d.name.replace(".", "").isdigit()
-              for f in d.iterdir() if f.is_file()]
-    for f in files:
-        if _NON_FINITE.search(f.read_text(errors="replace")):
-            logger.warning("non-finite value in %s", f)
-            return False
-    return True
+def _records(case: Path, spec: CaseSpec) -> dict[str, Any]:
+    """The extremes and the mass of a run, finished or not, and the periods it ran."""
+    mass, extrema = read_total_mass(case), read_extrema(case)
+    period = read_parameters(case).period
+    return {"rho_min": float(extrema[:, 3].min()), "rho_max": float(extrema[:, 4].max()),
+            "U_max": float(extrema[:, 2].max()),
+            "mass_deviation": float(np.max(np.abs(mass.values / mass.values[0] - 1))),
+            "periods": float(mass.time[-1]) / period}
 
 
-def _minmax(case: Path) -> np.ndarray:
-    files = sorted((case / "postProcessing" / "extrema").glob("*/fieldMinMax.dat"),
-                   key=lambda f: float(f.parent.name))
-    return np.concatenate([np.atleast_2d(np.loadtxt(f, comments="#")) for f in files])
+def _measure(case: Path, spec: CaseSpec) -> dict[str, Any]:
+    """A finished run's records, its growth ratio and its classification."""
+    mass, extrema = read_total_mass(case), read_extrema(case)
+    records = _records(case, spec)
+    records["growth"] = growth_ratio(extrema[:, 0], extrema[:, 2], read_parameters(case).period)
+    kind, detail = classify(mass.values, extrema[:, 3], records["growth"],
+                            find_non_finite(case) is None)
+    return records | {"kind": kind, "detail": detail}
 
 
-def run_extreme(name: str, folder: str | Path, timeout: float = 120.0) -> Outcome:
-    """Make and run the hard case ``name`` in ``folder/<name>``, within ``timeout`` seconds.
+def _outcome(row: dict[str, Any], timeout: float) -> Outcome:
+    measures = dict(row.get("measures") or {})
+    periods = measures.pop("periods", math.nan if row.get("failure") == "timeout" else 0.0)
+    wall = row.get("allrun_wall_time_s", math.nan)
+    if row["status"] == "done":
+        kind, detail = measures.pop("kind"), measures.pop("detail")
+    elif row.get("failure") == "timeout":
+        kind, detail, measures = "hang", f"stopped after {timeout:g} s", {}
+    elif row.get("failure") == "fatal error":
+        kind, detail = "named failure", row["reason"]
+    else:
+        kind, detail = "unbounded", f"Allrun failed without a fatal message: {row['reason'][-200:]}"
+    return Outcome(kind, detail, periods, wall, measures)
+
+
+def _case_name(name: str) -> str:
+    return name.replace(" ", "_")
+
+
+def run_extremes(names: Sequence[str], folder: str | Path, timeout: float = 120.0,
+                 workers: int = 1, progress: bool = False) -> dict[str, Outcome]:
+    """Make and run the hard cases ``names`` in ``folder`` (a campaign folder), each
+    within ``timeout`` seconds.
 
     Returns
     -------
-    Outcome
-        A run still going at the timeout is stopped (its process group,
-        which this function started) and reported as ``hang``.
+    dict
+        Each case's :class:`Outcome`, by name.  A run still going at the
+        timeout is stopped (its process group) and reported as ``hang``.
     """
-    require_solver()
-    params = EXTREME_CASES[name]
     timeout = check_positive("timeout", timeout)
-    case = make_case(Path(folder) / name.replace(" ", "_"), **params)
-    period = 2 * math.pi
-    started = time.perf_counter()
-    process = subprocess.Popen(["./Allrun"], cwd=case, env=environ_with_foam(),
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)
-    try:
-        _, stderr = process.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGTERM)
-        process.communicate()
-        return Outcome("hang", f"stopped after {timeout:g} s", math.nan,
-                       time.perf_counter() - started, {})
-    wall = time.perf_counter() - started
-    measures: dict[str, float] = {}
-    try:
-        mass = read_total_mass(case)
-        extrema = _minmax(case)
-    except (FileNotFoundError, ValueError):
-        mass, extrema = None, None
-    if extrema is not None:
-        measures = {"rho_min": float(extrema[:, 3].min()), "rho_max": float(extrema[:, 4].max()),
-                    "U_max": float(extrema[:, 2].max()),
-                    "mass_deviation": float(np.max(np.abs(mass.values / mass.values[0] - 1)))}
-    simulated = float(mass.time[-1]) / period if mass is not None else 0.0
-    if process.returncode != 0:
-        reasons = [fatal_message(log) for log in sorted(case.glob("log.*"),
-                                                          key=lambda p: p.stat().st_mtime)]
-        reason = next((r for r in reversed(reasons) if r), None)
-        if reason is None:
-            return Outcome("unbounded", f"Allrun failed without a fatal message: "
-                           f"{stderr.strip()[-200:]}", simulated, wall, measures)
-        return Outcome("named failure", reason, simulated, wall, measures)
-    measures["growth"] = growth_ratio(extrema[:, 0], extrema[:, 2], period)
-    kind, detail = classify(mass.values, extrema[:, 3], measures["growth"], _outputs_finite(case))
-    return Outcome(kind, detail, simulated, wall, measures)
+    specs = [CaseSpec(_case_name(check_choice("case", n, tuple(EXTREME_CASES))), {"case": n},
+                      EXTREME_CASES[n]) for n in names]
+    summary = run_campaign(specs, folder, _measure, workers=workers, timeout=timeout,
+                           progress=progress, measure_failed=_records,
+                           description={"extremes": list(names), "timeout": timeout})
+    return {n: _outcome(summary.rows[_case_name(n)], timeout) for n in names
+            if summary.rows[_case_name(n)] is not None}
+
+
+def run_extreme(name: str, folder: str | Path, timeout: float = 120.0) -> Outcome:
+    """Make and run the hard case ``name`` in ``folder``, within ``timeout`` seconds."""
+    return run_extremes([name], folder, timeout)[name]

@@ -1,8 +1,9 @@
-"""Strict JSON for everything the package writes.
+"""Strict JSON, and atomic files and output folders, for everything the package writes.
 
 Strict JSON has no NaN or Infinity: a value that could not be computed or
 measured is written as ``null``.  Files are replaced atomically, so that a
-killed run never leaves half a table behind.
+killed run never leaves half a table behind, and get the permissions that
+the umask gives a new file (the temporary file they start as has 0600).
 """
 
 from __future__ import annotations
@@ -10,13 +11,16 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["dumps", "write"]
+from pyanalysis.errors import ParameterError
+
+__all__ = ["dumps", "write", "write_text", "output_folder"]
 
 
 def _jsonable(obj: Any) -> Any:
@@ -38,15 +42,56 @@ def dumps(obj: Any) -> str:
     return json.dumps(_jsonable(obj), indent=2, allow_nan=False)
 
 
-def write(path: str | Path, obj: Any) -> None:
-    """Write ``obj`` as JSON to ``path`` through a temporary file and a rename."""
+def _umask() -> int:
+    # Read, not set: setting it would race with the threads that make files.
+    try:
+        status = Path("/proc/self/status").read_text()
+        return int(re.search(r"^Umask:\s*(\d+)", status, re.M).group(1), 8)  # type: ignore[union-attr]
+    except (OSError, AttributeError):
+        mask = os.umask(0o022)
+        os.umask(mask)
+        return mask
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     try:
-        with os.fdopen(fd, "w") as f:
-            f.write(dumps(obj) + "\n")
+        os.fchmod(fd, 0o666 & ~_umask())
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(text)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write(path: str | Path, obj: Any) -> None:
+    """Write ``obj`` as JSON to ``path`` through a temporary file and a rename."""
+    write_text(path, dumps(obj) + "\n")
+
+
+def output_folder(path: str | Path, name: str = "out") -> Path:
+    """Make ``path`` (and its parents) a folder to write into, or say why it cannot be.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name``, for an empty path, a file, a path under a file, or a
+        folder that cannot be made or written.
+    """
+    text = str(path)
+    folder = Path(path)
+    if not text:
+        raise ParameterError(name, text, "a folder", "an empty path")
+    if folder.exists() and not folder.is_dir():
+        raise ParameterError(name, text, "a folder", "it is a file")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as exc:
+        raise ParameterError(name, text, "a folder that can be made and written",
+                             exc.strerror or str(exc)) from None
+    return folder

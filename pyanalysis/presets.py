@@ -6,21 +6,19 @@ where those choices live; ``python -m pyanalysis study`` measured what each
 costs and how far its outputs lie from the converged answer (see the study's
 table), and :func:`preset_parameters` turns one into the entries of
 ``caseParameters`` that :func:`pyanalysis.foam.make_case` takes, for a box
-of any size.
+of any size.  Pure data: no files.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import shutil
 from dataclasses import asdict, dataclass
-from pathlib import Path
 from typing import Any
 
 from pyanalysis.errors import check_choice, check_positive
 
-__all__ = ["Preset", "PRESETS", "preset_parameters", "run_preset_scene"]
+__all__ = ["Preset", "PRESETS", "preset_parameters"]
 
 logger = logging.getLogger(__name__)
 
@@ -122,34 +120,3 @@ def preset_parameters(name: str, L: float = 10.0, H: float = 10.0,
         params["ny"] = max(1, math.ceil(round(check_positive("W", W) * resolution, 9)))
     logger.debug("preset %s for L = %g, H = %g: %s", name, L, H, params)
     return params
-
-
-def run_preset_scene(scene: str, preset: str, processes: int = 1) -> Path:
-    """Run a scene of ``cases/`` with a preset's numerics, in ``cases/<scene>/<preset>``.
-
-    The scene's own folder and its ``caseParameters`` stay untouched: the run
-    is a fresh case made from the scene's physics and the preset's numerics
-    (any earlier run of the same preset is replaced).
-
-    Returns
-    -------
-    Path
-        The run's folder, which ``scene report --preset`` reads.
-
-    Raises
-    ------
-    pyanalysis.foam.CaseFailed
-        With the solver's message, if a step fails.
-    """
-    from pyanalysis.foam import make_case, read_parameters, run_case
-    from pyanalysis.scenes import scene_dir
-
-    physics = read_parameters(scene_dir(scene))
-    numerics = preset_parameters(preset, float(physics["L"]), float(physics["H"]))
-    case = scene_dir(scene) / preset
-    if case.exists():
-        shutil.rmtree(case)
-    make_case(case, **(physics | numerics))
-    logger.info("running %s with preset %s (%d x %d cells) in %s", scene, preset,
-                numerics["nx"], numerics["nz"], case)
-    return run_case(case, processes=processes)

@@ -1,78 +1,35 @@
-"""The paper's two scenes (Fig. 2): run them and measure what they show.
+"""The paper's two scenes (Fig. 2): their folders, and runs of them.
 
 A scene is a folder under ``cases/`` that holds only its ``caseParameters``
-and scripts; its ``Allrun`` copies the template's dictionaries in.  Running
-goes through that ``Allrun`` (via :func:`pyanalysis.foam.run_case`); the
-measures read what the function objects wrote and hand the arrays to the
-pure functions of :mod:`pyanalysis.flow`:
-
-- the centre probe's v_z: dominant frequency, amplitude, phase to the drive;
-- the period-averaged mass flux ``rhoUMean``: stream function, circulation
-  amplitude A = max |psi|, rolls; and the same for each write window
-  (``rhoUMean_window``), whose history shows whether the average settled;
-- the per-step extrema (``extrema``): Mach number and density ratio;
-- the total mass at every step: relative drift;
-- the solver log: execution and wall-clock time.
+and scripts; its ``Allrun`` copies the template's dictionaries in.  A run
+goes through :func:`pyanalysis.foam.runner.run_case` (the scene's own
+folder, or its ``-test`` run), or is a fresh case made from the scene's
+physics with a preset's numerics; :mod:`pyanalysis.measures.scene` measures it.
 """
 
 from __future__ import annotations
 
 import logging
-import math
-import re
-import subprocess
-import threading
+import shutil
 import time
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-import numpy as np
-from numpy.typing import NDArray
 from tqdm import tqdm
 
-from pyanalysis.errors import check_choice, check_integer
-from pyanalysis.flow import (
-    Tone,
-    circulation_amplitude,
-    density_ratio,
-    dominant_tone,
-    mach_number,
-    roll_count,
-    roll_wavenumber,
-    solenoidal_residual,
-    stream_function,
-    stream_function_from_faces,
-)
-from pyanalysis.foam import (
-    box_field,
-    list_times,
-    read_field,
-    read_parameters,
-    read_probes,
-    read_total_mass,
-    run_case,
-)
-from pyanalysis.foam.environment import PROJECT_DIR, environ_with_foam
+from pyanalysis.errors import check_choice
+from pyanalysis.foam.case import make_case, read_parameters
+from pyanalysis.foam.environment import PROJECT_DIR
+from pyanalysis.foam.runner import Run, clean_case, run_case
+from pyanalysis.presets import preset_parameters
 
-__all__ = [
-    "SCENES",
-    "MeanFlow",
-    "SceneMeasures",
-    "SOLVER_LOG",
-    "latest_solver_time",
-    "scene_dir",
-    "run_scene",
-    "measure_scene",
-]
+__all__ = ["SCENES", "TEST_PERIODS", "scene_dir", "run_scene", "run_preset_scene"]
 
 logger = logging.getLogger(__name__)
 
 #: The scenes, by folder name under ``cases/``: the paper's Fig. 2a and 2b.
 SCENES = ("bouncing", "convection")
-
-SOLVER_LOG = "log.vibratedBedFoam"
-_TIME_LINE = re.compile(rb"^Time = (\S+)", re.M)
+#: The run length of the template's ``Allrun -test``.
+TEST_PERIODS = 2
 
 
 def scene_dir(name: str) -> Path:
@@ -80,19 +37,8 @@ def scene_dir(name: str) -> Path:
     return PROJECT_DIR / "cases" / check_choice("scene", name, SCENES)
 
 
-def latest_solver_time(log: Path) -> float:
-    """The last ``Time = t`` of a solver log, 0 before the first step."""
-    try:
-        with log.open("rb") as f:
-            f.seek(max(0, log.stat().st_size - 20000))
-            found = _TIME_LINE.findall(f.read())
-    except FileNotFoundError:
-        return 0.0
-    return float(found[-1]) if found else 0.0
-
-
 def run_scene(name: str, test: bool = False, processes: int = 1,
-              progress: bool = True) -> Path:
+              progress: bool = True) -> Run:
     """Run a scene from scratch through its ``Allclean`` and ``Allrun``.
 
     Parameters
@@ -104,12 +50,13 @@ def run_scene(name: str, test: bool = False, processes: int = 1,
     processes : int
         MPI ranks.
     progress : bool
-        Show a progress bar in solver time, polled from the solver log.
+        Show a progress bar in solver time; without one, a log line every
+        tenth of the run.
 
     Returns
     -------
-    Path
-        The folder with the results.
+    Run
+        With the folder that holds the results.
 
     Raises
     ------
@@ -117,297 +64,54 @@ def run_scene(name: str, test: bool = False, processes: int = 1,
         With OpenFOAM's message, if a step fails.
     """
     case = scene_dir(name)
-    processes = check_integer("processes", processes, 1)
+    params = read_parameters(case)
     if not test:
         # Allrun continues from the latest time: a new run must start clean.
-        subprocess.run(["./Allclean"], cwd=case, env=environ_with_foam(),
-                       check=True, capture_output=True)
-    params = read_parameters(case)
-    periods = 2 if test else float(params["periods"])
-    end_time = periods * 2 * math.pi / float(params["omega"])
-    log = (case / "test" if test else case) / SOLVER_LOG
-
-    outcome: dict[str, Any] = {}
-
-    def target() -> None:
-        try:
-            outcome["run_dir"] = run_case(case, processes=processes, test=test)
-        except Exception as exc:  # handed to the caller's thread below
-            outcome["error"] = exc
-
+        clean_case(case)
+    end_time = (TEST_PERIODS * params.period) if test else params.end_time
     started = time.perf_counter()
-    worker = threading.Thread(target=target, daemon=True)
-    worker.start()
     reported = 0
     with tqdm(total=round(end_time, 3), desc=name, unit="t", disable=not progress,
               bar_format="{l_bar}{bar}| t = {n:.1f}/{total:.1f} [{elapsed}<{remaining}]") as bar:
-        while worker.is_alive():
-            worker.join(timeout=1.0)
-            now = min(latest_solver_time(log), end_time)
+
+        def report(t: float) -> None:
+            nonlocal reported
+            now = min(t, end_time)
             bar.n = round(now, 3)
             bar.refresh()
-            # Without a terminal, a log line every tenth of the run instead.
             if not progress and int(10 * now / end_time) > reported:
                 reported = int(10 * now / end_time)
                 logger.info("%s: t = %.1f of %.1f (%.0f s)", name, now, end_time,
                             time.perf_counter() - started)
-    if "error" in outcome:
-        raise outcome["error"]
+
+        run = run_case(case, processes=processes, test=test, progress=report)
     logger.info("scene %s ran in %.1f s", name, time.perf_counter() - started)
-    return outcome["run_dir"]
+    return run
 
 
-@dataclass(frozen=True)
-class MeanFlow:
-    """A mean mass flux on the box grid and what its stream function shows.
+def run_preset_scene(scene: str, preset: str, processes: int = 1) -> Run:
+    """Run a scene of ``cases/`` with a preset's numerics, in ``cases/<scene>/<preset>``.
 
-    Attributes
-    ----------
-    psi : ndarray, shape (nz, nx)
-        Stream function of the mean mass flux.
-    velocity : ndarray, shape (nz, nx, 2)
-        The mass-flux-weighted mean velocity ``<rho U>/<rho>``, (x, z).
-    amplitude : float
-        A = max |psi|.
-    rolls : int
-        Sign changes of psi across x at mid-height, plus one.
-    residual : float
-        The flux's divergent share that psi does not carry (see
-        :func:`pyanalysis.flow.solenoidal_residual`).
-    """
-
-    psi: NDArray[np.float64]
-    velocity: NDArray[np.float64]
-    amplitude: float
-    rolls: int
-    residual: float
-
-
-@dataclass(frozen=True)
-class SceneMeasures:
-    """Everything measured on one run of a scene.
-
-    Attributes
-    ----------
-    summary : dict
-        JSON-ready numbers (see :func:`measure_scene`).
-    probe_time, probe_vz : ndarray
-        The centre probe's v_z against time.
-    mean_flow : MeanFlow
-        The period average over the whole averaging interval.
-    x, z : ndarray
-        Cell-centre coordinates of the box grid, shapes (nx,) and (nz,).
-    """
-
-    summary: dict[str, Any]
-    probe_time: NDArray[np.float64]
-    probe_vz: NDArray[np.float64]
-    mean_flow: MeanFlow
-    x: NDArray[np.float64]
-    z: NDArray[np.float64]
-
-
-def _mean_flow(run_dir: Path, time_name: str, suffix: str, nx: int, nz: int,
-               L: float, H: float, periodic_x: bool) -> MeanFlow:
-    flux = box_field(read_field(run_dir, time_name, "rhoUMean" + suffix), nx, nz)
-    rho = box_field(read_field(run_dir, time_name, "rhoMean" + suffix), nx, nz)
-    fx, fz = flux[..., 0], flux[..., 2]
-    psi = stream_function(fx, fz, L, H, periodic_x)
-    velocity = np.stack([fx, fz], axis=-1) / rho[..., None]
-    return MeanFlow(psi=psi, velocity=velocity, amplitude=circulation_amplitude(psi),
-                    rolls=roll_count(psi, periodic_x=periodic_x),
-                    residual=solenoidal_residual(fx, fz, psi, L, H))
-
-
-def _read_labels(path: Path) -> NDArray[np.int64]:
-    """An ASCII labelList of the mesh (owner, neighbour)."""
-    text = path.read_text()
-    head = re.search(r"^(\d+)\s*\(", text, flags=re.M)
-    if head is None:
-        raise ValueError(f"{path}: no ASCII label list")
-    count = int(head.group(1))
-    return np.array(text[head.end():].split(")", 1)[0].split()[:count], dtype=np.int64)
-
-
-def _mesh_depth(run_dir: Path) -> float:
-    """The extent of the mesh in y: the depth of a 2D box, one cell deep."""
-    text = (run_dir / "constant" / "polyMesh" / "points").read_text()
-    head = re.search(r"^(\d+)\s*\(", text, flags=re.M)
-    if head is None:
-        raise ValueError(f"{run_dir}: no ASCII points")
-    body = text[head.end():].replace("(", " ").replace(")", " ").split()
-    y = np.array(body[: 3 * int(head.group(1))], dtype=float)[1::3]
-    return float(np.ptp(y))
-
-
-def _face_flux_x(run_dir: Path, time_name: str, nx: int, nz: int) -> NDArray[np.float64]:
-    """``phiMean`` through the faces normal to x, shape (nz, nx + 1); 0 on the walls."""
-    mesh = run_dir / "constant" / "polyMesh"
-    owner, neighbour = _read_labels(mesh / "owner"), _read_labels(mesh / "neighbour")
-    phi = read_field(run_dir, time_name, "phiMean")
-    owner = owner[: neighbour.size]
-    # Neighbours in the same row of the box are x-neighbours, owner on the left.
-    across_x = owner // nx == neighbour // nx
-    faces = np.zeros((nz, nx + 1))
-    row, column = owner[across_x] // nx, owner[across_x] % nx + 1
-    faces[row, column] = phi[: neighbour.size][across_x]
-    return faces
-
-
-def _read_extrema(run_dir: Path) -> NDArray[np.float64]:
-    """Rows (time, min|U|, max|U|, min rho, max rho) of the ``extrema`` function object."""
-    files = sorted((run_dir / "postProcessing" / "extrema").glob("*/fieldMinMax.dat"),
-                   key=lambda f: float(f.parent.name))
-    if not files:
-        raise FileNotFoundError(f"no postProcessing/extrema/*/fieldMinMax.dat in {run_dir}")
-    blocks: list[NDArray[np.float64]] = []
-    for f in files:
-        table = np.atleast_2d(np.loadtxt(f, comments="#"))
-        if blocks:
-            # A restart rewrites from its start time on.
-            blocks[-1] = blocks[-1][blocks[-1][:, 0] < table[0, 0]]
-        blocks.append(table)
-    return np.concatenate(blocks)
-
-
-def _per_period_max(t: NDArray[np.float64], values: NDArray[np.float64], period: float,
-                    from_time: float) -> float:
-    """The median over whole periods after ``from_time`` of each period's maximum."""
-    index = np.floor((t - from_time) / period).astype(int)
-    keep = index >= 0
-    peaks = [values[keep][index[keep] == k].max() for k in np.unique(index[keep])]
-    return float(np.median(peaks)) if peaks else math.nan
-
-
-def _solver_times(log: Path) -> tuple[float, float]:
-    """The last (ExecutionTime, ClockTime) of a solver log, in seconds."""
-    found = re.findall(r"^ExecutionTime = (\S+) s\s+ClockTime = (\S+) s", log.read_text(), re.M)
-    if not found:
-        return math.nan, math.nan
-    cpu, clock = found[-1]
-    return float(cpu), float(clock)
-
-
-def _tone_summary(tone: Tone, omega_drive: float, t_start: float) -> dict[str, Any]:
-    # The tone was fitted in drive time omega t: its frequency is relative to the drive.
-    return {"omega": tone.omega * omega_drive, "omega_over_drive": tone.omega,
-            "amplitude": tone.amplitude,
-            "phase_to_drive": tone.phase, "mean": tone.mean,
-            "sine_fraction": tone.sine_fraction, "from_period": t_start * omega_drive / (2 * math.pi)}
-
-
-def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures:
-    """Measure a finished run of a scene.
-
-    Parameters
-    ----------
-    run_dir : path
-        The run's folder (the scene, or its ``test`` folder): a 2D box.
-    name : str, optional
-        The scene's name for the summary; the folder's by default.
+    The scene's own folder and its ``caseParameters`` stay untouched: the run
+    is a fresh case made from the scene's physics and the preset's numerics
+    (any earlier run of the same preset is replaced).
 
     Returns
     -------
-    SceneMeasures
-        ``summary`` holds: Gamma, mesh, box, periods, ``spin_up_periods``;
-        ``probe`` (the centre probe's v_z tone, after the spin-up, or over
-        the whole record when fewer than two periods follow it);
-        ``mean_flow`` (A, rolls, q, from the period-averaged mass flux);
-        ``settling`` (A and rolls of every write window, and of the running
-        period average at each write); ``mach`` and ``density_ratio`` (the
-        largest over all steps, and the median of the per-period maxima
-        after the spin-up); ``mass`` (relative drift); solver times.
+    Run
+        With the run's folder, which ``scene report --preset`` reads.
+
+    Raises
+    ------
+    pyanalysis.foam.CaseFailed
+        With the solver's message, if a step fails.
     """
-    run_dir = Path(run_dir)
-    params = read_parameters(run_dir)
-    check_choice("box", str(params.get("box", "twoD")), ("twoD",))
-    omega, g = float(params["omega"]), float(params["g"])
-    period = 2 * math.pi / omega
-    nx, nz = int(params["nx"]), int(params["nz"])
-    L, H = float(params["L"]) * g / omega**2, float(params["H"]) * g / omega**2
-    T, b = float(params["T"]) * (g / omega) ** 2, float(params["b"])
-    periods, spin_up = float(params["periods"]), float(params["averageFrom"])
-
-    velocity_probes = read_probes(run_dir, "U")
-    centre = int(np.argmin(np.linalg.norm(
-        velocity_probes.locations - np.array([L / 2, velocity_probes.locations[0, 1], H / 2]),
-        axis=1)))
-    t, vz = velocity_probes.time, velocity_probes.values[:, centre, 2]
-    tone_start = spin_up * period if periods - spin_up >= 2 else 0.0
-    tone = dominant_tone(t * omega, vz, t_start=tone_start * omega)
-
-    times = list_times(run_dir)
-    end = times[-1]
-    periodic_x = str(params["sideWalls"]) == "cyclic"
-    mean = _mean_flow(run_dir, end, "", nx, nz, L, H, periodic_x)
-    face_flux = None
-    if not periodic_x and (run_dir / end / "phiMean").is_file():
-        face_psi = stream_function_from_faces(_face_flux_x(run_dir, end, nx, nz),
-                                              _mesh_depth(run_dir))
-        face_flux = {"A": circulation_amplitude(face_psi), "rolls": roll_count(face_psi),
-                     "closure": float(np.max(np.abs(face_psi[-1])) / circulation_amplitude(face_psi))}
-    windows, running = [], []
-    for name_t in times:
-        if (run_dir / name_t / "rhoUMean_window").is_file():
-            w = _mean_flow(run_dir, name_t, "_window", nx, nz, L, H, periodic_x)
-            windows.append({"end_period": float(name_t) / period, "A": w.amplitude,
-                            "rolls": w.rolls})
-        # The running average starts at the spin-up's end: skip its first write.
-        if (run_dir / name_t / "rhoUMean").is_file() and float(name_t) > spin_up * period * 1.001:
-            r = _mean_flow(run_dir, name_t, "", nx, nz, L, H, periodic_x)
-            running.append({"end_period": float(name_t) / period, "A": r.amplitude,
-                            "rolls": r.rolls})
-    settled = [w["A"] for w in windows if w["end_period"] > spin_up + 1e-6]
-
-    extrema = _read_extrema(run_dir)
-    # c grows with rho, so |U|max/c(rho_min) bounds the Mach number; equal for b = 0.
-    mach = mach_number(extrema[:, 2], extrema[:, 3], T, b)
-    compression = extrema[:, 4] / extrema[:, 3]
-    worst = int(np.argmax(mach))
-
-    mass = read_total_mass(run_dir)
-    cpu, clock = _solver_times(run_dir / SOLVER_LOG)
-
-    summary: dict[str, Any] = {
-        "scene": name or run_dir.name,
-        "run_dir": str(run_dir),
-        "Gamma": float(params["Gamma"]),
-        "R": float(params["R"]), "T": float(params["T"]), "b": b, "chi": float(params["chi"]),
-        "box": {"L": L, "H": H}, "mesh": [nx, nz], "side_walls": str(params["sideWalls"]),
-        "periods": periods, "spin_up_periods": spin_up,
-        "probe": {"location": velocity_probes.locations[centre].tolist(), "field": "U_z",
-                  **_tone_summary(tone, omega, tone_start),
-                  "half_range": 0.5 * float(np.ptp(vz[t >= tone_start]))},
-        "mean_flow": {"field": "rhoUMean", "time": float(end),
-                      "A": mean.amplitude, "rolls": mean.rolls,
-                      "q": roll_wavenumber(mean.rolls, L) if mean.rolls else None,
-                      "solenoidal_residual": mean.residual,
-                      "max_mean_speed": float(np.max(np.linalg.norm(mean.velocity, axis=-1))),
-                      # Cross-check from phiMean: exact face fluxes, summed up the columns.
-                      "face_flux": face_flux},
-        "settling": {
-            "window_periods": float(params["writeEvery"]),
-            "windows": windows,
-            "running_average": running,
-            "A_window_spread": (float(np.std(settled) / np.mean(settled))
-                                if len(settled) > 1 else None),
-        },
-        "mach": {"max": float(mach[worst]), "at_period": float(extrema[worst, 0] / period),
-                 "typical_period_max": _per_period_max(extrema[:, 0], mach, period,
-                                                       spin_up * period),
-                 "definition": "max|U| / c(min rho) per step; exact for b = 0"},
-        "density_ratio": {"max": float(compression.max()),
-                          "typical_period_max": _per_period_max(extrema[:, 0], compression,
-                                                                period, spin_up * period),
-                          "last_snapshot": density_ratio(read_field(run_dir, end, "rho"))},
-        # The first total is after the first step, the earliest written.
-        "mass": {"initial": float(mass.values[0]), "final": float(mass.values[-1]),
-                 "relative_drift": float((mass.values[-1] - mass.values[0]) / mass.values[0]),
-                 "max_relative_deviation": float(np.max(np.abs(mass.values - mass.values[0]))
-                                                 / mass.values[0])},
-        "solver_execution_time_s": cpu,
-        "wall_time_s": clock,
-    }
-    x = (np.arange(nx) + 0.5) * L / nx
-    z = (np.arange(nz) + 0.5) * H / nz
-    return SceneMeasures(summary=summary, probe_time=t, probe_vz=vz, mean_flow=mean, x=x, z=z)
+    physics = read_parameters(scene_dir(scene))
+    numerics = preset_parameters(preset, physics.L, physics.H)
+    case = scene_dir(scene) / preset
+    if case.exists():
+        shutil.rmtree(case)
+    make_case(case, **(physics.entries() | numerics))
+    logger.info("running %s with preset %s (%d x %d cells) in %s", scene, preset,
+                numerics["nx"], numerics["nz"], case)
+    return run_case(case, processes=processes)

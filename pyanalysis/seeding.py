@@ -1,7 +1,7 @@
 """Seeded perturbations of a case's initial density or velocity.
 
-The shapes are pure numpy functions of the cell centres; :func:`seed_case`
-writes one into a made case through :func:`pyanalysis.foam.write_internal_field`.
+Pure numpy: the shapes are functions of the cell centres; a campaign writes
+one into a made case (:func:`pyanalysis.foam.write_internal_field`).
 A seed lets a run measure whether that shape grows or decays
 (:mod:`pyanalysis.growth`) instead of waiting for round-off to pick a mode.
 """
@@ -11,7 +11,6 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import asdict, dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -25,7 +24,7 @@ from pyanalysis.errors import (
     check_positive,
 )
 
-__all__ = ["SEED_FIELDS", "SEED_SHAPES", "Seed", "seed_values", "seed_case"]
+__all__ = ["SEED_FIELDS", "SEED_SHAPES", "Seed", "seed_values"]
 
 logger = logging.getLogger(__name__)
 
@@ -162,25 +161,3 @@ def seed_values(seed: Seed, nx: int, nz: int, L: float, H: float, rho0: float = 
     if not np.all(np.isfinite(out)):
         raise ParameterError("seed", seed, "a seed that gives finite values")
     return out
-
-
-def seed_case(case: str | Path, seed: Seed, params: dict[str, Any]) -> None:
-    """Write ``seed`` into the initial field of a made, not yet run, case.
-
-    Parameters
-    ----------
-    case : path
-        The case folder (from :func:`pyanalysis.foam.make_case`).
-    seed : Seed
-    params : dict
-        Its complete ``caseParameters`` (:func:`pyanalysis.foam.read_parameters`).
-    """
-    from pyanalysis.foam import write_internal_field
-
-    length = float(params["g"]) / float(params["omega"]) ** 2
-    ny = int(params["ny"]) if str(params["box"]) == "threeD" else 1
-    values = seed_values(seed, int(params["nx"]), int(params["nz"]),
-                         float(params["L"]) * length, float(params["H"]) * length,
-                         float(params["rho0"]), ny)
-    write_internal_field(case, seed.field, values)
-    logger.info("seeded %s: %s", case, seed)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 import math
+import sys
 from dataclasses import dataclass
 
 from pyanalysis.errors import ParameterError, check_positive
@@ -176,14 +177,14 @@ def to_dimensionless(
     height = check_positive("box_height", box_height)
     nu = check_positive("nu", nu)
     temp = check_positive("granular_temperature", granular_temperature)
-    length = g / w**2
-    return DimensionlessSetup(
-        gamma=a / length,
-        L=width / length,
-        H=height / length,
-        R=g**2 / (w**3 * nu),
-        T=temp * w**2 / g**2,
-    )
+    try:
+        length = g / w**2
+        groups = {"gamma": a / length, "L": width / length, "H": height / length,
+                  "R": g**2 / (w**3 * nu), "T": temp * w**2 / g**2}
+    except (OverflowError, ZeroDivisionError) as exc:
+        raise ParameterError("omega", w, "a drive within double precision of g and the bed",
+                             f"the groups overflow: {exc}") from None
+    return DimensionlessSetup(**_finite_groups(groups))
 
 
 def to_physical(
@@ -219,10 +220,23 @@ def to_physical(
     )
 
 
+def _finite_groups(groups: dict[str, float]) -> dict[str, float]:
+    """``groups``, after checking that none overflowed to inf or underflowed to 0."""
+    for name, value in groups.items():
+        if not (math.isfinite(value) and value > 0):
+            raise ParameterError(name, value, f"0 < {name} < inf",
+                                 "the inputs are too far apart in scale for double precision")
+    return groups
+
+
 def _angular_frequency(omega: float | None, frequency: float | None) -> float:
     if (omega is None) == (frequency is None):
         raise ParameterError("omega/frequency", (omega, frequency),
                              "exactly one of omega (rad/s) or frequency (Hz)")
     if omega is not None:
         return check_positive("omega", omega)
-    return 2.0 * math.pi * check_positive("frequency", frequency)
+    w = 2.0 * math.pi * check_positive("frequency", frequency)
+    if not math.isfinite(w):
+        raise ParameterError("frequency", frequency, f"frequency < {sys.float_info.max / (2 * math.pi):.3g}",
+                             "2 pi times it overflows")
+    return w

@@ -11,7 +11,7 @@ import pytest
 
 from pyanalysis.cli import main
 from pyanalysis.foam import solver_available
-from pyanalysis.scene_cli import FIGURES, write_report
+from pyanalysis.reports.scene import FIGURES, write_report
 from pyanalysis.scenes import SCENES, run_scene
 
 needs_solver = pytest.mark.skipif(not solver_available(),

@@ -1,52 +1,55 @@
-"""Cases of the OpenFOAM solver: make, run, read.
+"""Cases of the OpenFOAM solver: their parameters, making, running and reading.
 
-Everything here needs ``./Allwmake`` to have built the solver, except
-:func:`make_case` and the readers, which need only the files.
+- :mod:`~pyanalysis.foam.parameters`: :class:`CaseParameters`, the typed and
+  checked ``caseParameters``, with the one table of ranges;
+- :mod:`~pyanalysis.foam.case`: make a case from the template, read and
+  change its parameters;
+- :mod:`~pyanalysis.foam.runner` and :mod:`~pyanalysis.foam.executors`: the
+  one case runner, and where it runs a case;
+- :mod:`~pyanalysis.foam.logs`, :mod:`~pyanalysis.foam.fields`,
+  :mod:`~pyanalysis.foam.mesh`, :mod:`~pyanalysis.foam.tables`: what a run
+  wrote.
+
+Running needs ``./Allwmake`` to have built the solver; making and reading
+need only the files.
 """
 
-from pyanalysis.foam.case import (
-    BOXES,
-    SIDE_WALLS,
-    CaseFailed,
-    allrun_command,
-    check_parameters,
-    fatal_message,
-    make_case,
-    read_parameters,
-    run_case,
-    run_failure,
-)
+from pyanalysis.foam.case import make_case, read_parameters, template_parameters, write_parameters
 from pyanalysis.foam.environment import FoamNotBuilt, solver_available
-from pyanalysis.foam.fields import write_internal_field
-from pyanalysis.foam.read import (
-    TimeSeries,
+from pyanalysis.foam.executors import Executor, LocalExecutor
+from pyanalysis.foam.fields import (
     box_field,
     list_times,
     read_cells,
     read_field,
-    read_probes,
-    read_total_mass,
+    write_internal_field,
 )
+from pyanalysis.foam.parameters import CaseParameters, check_parameters
+from pyanalysis.foam.runner import CaseFailed, Run, RunInterrupted, run_case
+from pyanalysis.foam.tables import TimeSeries, read_extrema, read_probes, read_total_mass
 
 __all__ = [
-    "BOXES",
-    "SIDE_WALLS",
-    "CaseFailed",
-    "FoamNotBuilt",
-    "TimeSeries",
-    "allrun_command",
-    "box_field",
+    "CaseParameters",
     "check_parameters",
-    "fatal_message",
-    "list_times",
     "make_case",
-    "read_cells",
-    "read_field",
     "read_parameters",
+    "template_parameters",
+    "write_parameters",
+    "Executor",
+    "LocalExecutor",
+    "Run",
+    "CaseFailed",
+    "RunInterrupted",
+    "run_case",
+    "FoamNotBuilt",
+    "solver_available",
+    "TimeSeries",
+    "box_field",
+    "list_times",
+    "read_cells",
+    "read_extrema",
+    "read_field",
     "read_probes",
     "read_total_mass",
-    "run_case",
-    "run_failure",
-    "solver_available",
     "write_internal_field",
 ]

@@ -17,6 +17,7 @@ from pathlib import Path
 __all__ = [
     "PROJECT_DIR",
     "TEMPLATE_DIR",
+    "SOLVER",
     "FoamNotBuilt",
     "foam_environment",
     "solver_available",

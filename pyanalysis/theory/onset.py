@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import brentq
 
-from pyanalysis.errors import check_choice, check_integer, check_positive
+from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
 from pyanalysis.theory.bounce import GAMMA_MAX
 from pyanalysis.theory.floquet import DEFAULT_STEPS, floquet_peak
 from pyanalysis.theory.stability import (
@@ -62,7 +62,8 @@ class OnsetResult:
     kind : str
         ``"crossing"`` (the maximum crosses zero), ``"short-wave"`` (the averaged
         criterion becomes unbounded in ``q`` while still negative at finite ``q``),
-        or ``"none"``.
+        ``"bound"`` (unstable already at the lowest Gamma scanned, which
+        ``gamma_c`` then is: an upper bound), or ``"none"``.
     message : str
         One-line human-readable summary.
     """
@@ -127,6 +128,12 @@ def onset(
         ``found = False`` (and a message saying so) if the maximum stays negative
         over the whole range ``1 < Gamma < sqrt(1 + pi^2)``.
 
+    Raises
+    ------
+    ParameterError
+        If the criterion is NaN at a scanned Gamma (an overflow at extreme
+        parameters), of which no sign and so no onset follows.
+
     Notes
     -----
     The maximum over ``q``, :math:`\\sigma_m(\\Gamma)`, is evaluated upward from
@@ -143,7 +150,13 @@ def onset(
     peak = peak_function(method, params, q_max=q_max, n_steps=n_steps)
 
     def value(gamma: float) -> float:
-        return peak(gamma).value
+        v = peak(gamma).value
+        if math.isnan(v):
+            # An overflow at extreme parameters: no sign, so no conclusion.
+            raise ParameterError("model", _describe(params), f"parameters at which the {method} "
+                                 "criterion can be computed",
+                                 f"it is NaN (an overflow) at gamma = {gamma:.7g}")
+        return v
 
     gammas = np.append(np.arange(_GAMMA_FIRST, _GAMMA_LAST, step), _GAMMA_LAST)
     lo, v_lo = gammas[0], value(gammas[0])
@@ -162,8 +175,10 @@ def onset(
                            f"no onset for m = {params.m}: the maximum over q stays negative "
                            f"(at most {v_best:.3g}) for 1 < gamma < {GAMMA_MAX:.6f}")
     if v_lo >= 0.0:
-        # Unstable already at the first scan point: report it rather than extrapolate below.
-        return _result(method, params, float(lo), peak(float(lo)), "crossing")
+        # Unstable already at the first scan point: an upper bound, not a crossing.
+        return OnsetResult(method, params, True, float(lo), peak(float(lo)).q, "bound",
+                           f"m = {params.m}: unstable already at gamma = {lo:.7g}, the lowest "
+                           f"scanned: gamma_c <= {lo:.7g} ({method})")
     if not math.isfinite(v_hi):
         edge_lo, edge_hi = lo, hi
         while edge_hi - edge_lo > xtol:
@@ -180,6 +195,10 @@ def onset(
         hi = edge_lo
     gamma_c = brentq(value, lo, hi, xtol=xtol)
     return _result(method, params, gamma_c, peak(gamma_c), "crossing")
+
+
+def _describe(p: ModelParameters) -> str:
+    return f"R = {p.R:g}, T = {p.T:g}, L = {p.L:g}, chi = {p.chi:g}, m = {p.m}"
 
 
 def _result(method: str, params: ModelParameters, gamma_c: float, pk: Peak, kind: str) -> OnsetResult:

@@ -15,10 +15,10 @@ from pyanalysis.foam.environment import TEMPLATE_DIR
 
 def test_make_case_sets_parameters_through_the_dictionary(tmp_path: Path) -> None:
     case = make_case(tmp_path / "c", Gamma=0.9, nx=32, sideWalls="cyclic", plateContact=True)
-    params = read_parameters(case)
-    template = read_parameters(TEMPLATE_DIR)
+    params = read_parameters(case).entries()
+    template = read_parameters(TEMPLATE_DIR).entries()
     assert (params["Gamma"], params["nx"], params["sideWalls"]) == (0.9, 32, "cyclic")
-    assert bool(params["plateContact"]) is True
+    assert params["plateContact"] is True
     untouched = set(template) - {"Gamma", "nx", "sideWalls", "plateContact"}
     assert {k: params[k] for k in untouched} == {k: template[k] for k in untouched}
     for folder in ("system", "constant", "0.orig"):
@@ -58,7 +58,7 @@ def test_existing_case_is_not_overwritten(tmp_path: Path) -> None:
     make_case(tmp_path / "c")
     with pytest.raises(FileExistsError):
         make_case(tmp_path / "c", Gamma=0.5)
-    assert read_parameters(tmp_path / "c")["Gamma"] == read_parameters(TEMPLATE_DIR)["Gamma"]
+    assert read_parameters(tmp_path / "c").Gamma == read_parameters(TEMPLATE_DIR).Gamma
 
 
 def test_check_parameters_converts_types() -> None:

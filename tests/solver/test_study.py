@@ -6,14 +6,16 @@ import json
 import math
 from pathlib import Path
 
-from pyanalysis.study import analyse_study, run_study, study_plan, write_study
+from pyanalysis.reports.study import write_study
+from pyanalysis.study import analyse_study, run_study, study_plan
 
 META = {"periods": 3, "spin_up": 1, "date": "today", "machine": "test", "commit": "test"}
 
 
 def test_tiny_study(tmp_path: Path) -> None:
     plan = study_plan(("convection",), meshes=(8, 16, 32), middle=8, presets=False)
-    results = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
+    results, interrupted = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
+    assert not interrupted
     assert len(results) == len(plan)
     # On 8 x 8 the largest Courant limit leaves too few steps to fit the
     # probe's tone: recorded as a failure, the rest analysed without it.
@@ -49,8 +51,9 @@ def test_tiny_study(tmp_path: Path) -> None:
     assert files[2].read_bytes()[:4] == b"\x89PNG"
     assert "| mesh | 32x32 | 1024 |" in files[0].read_text()
 
-    # Resuming reruns nothing: the run folders are left as they were.
-    stamps = {p: p.stat().st_mtime_ns for p in tmp_path.glob("convection/*/study_run.json")}
-    again = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
+    # Resuming reruns nothing: the runs' logs are left as they were.
+    stamps = {p: p.stat().st_mtime_ns for p in tmp_path.glob("convection/*/log.vibratedBedFoam")}
+    assert len(stamps) == len(plan)
+    again, _ = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
     assert [r.get("probe_amplitude") for r in again] == [r.get("probe_amplitude") for r in results]

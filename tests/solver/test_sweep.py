@@ -15,12 +15,13 @@ import meshio
 import numpy as np
 import pytest
 
+from pyanalysis.campaign import CaseSpec, plan_cases, read_results, run_campaign
 from pyanalysis.foam import list_times, read_probes, read_total_mass
 from pyanalysis.foam.environment import PROJECT_DIR
+from pyanalysis.foam.executors import PID_FILE
+from pyanalysis.measures.sweep import MEAN_FLOW_VTU, measure_case
+from pyanalysis.reports.sweep import write_report
 from pyanalysis.seeding import Seed
-from pyanalysis.sweep import CaseSpec, plan_cases, read_results, run_sweep
-from pyanalysis.sweep_measure import MEAN_FLOW_VTU
-from pyanalysis.sweep_report import write_report
 
 TINY = {"nx": 12, "nz": 12, "periods": 6, "averageFrom": 2, "writeEvery": 2}
 
@@ -29,7 +30,7 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
     seed = Seed(field="rho", shape="mode", m=2, amplitude=1e-2)
     specs = plan_cases({"Gamma": [0.9, 1.3], "sideWalls": ["cyclic"]}, TINY | {"periods": 16},
                        seed)
-    summary = run_sweep(specs, tmp_path, workers=2, progress=False)
+    summary = run_campaign(specs, tmp_path, measure_case, workers=2, progress=False)
     assert summary.failed == [] and len(summary.done) == 2
     table = read_results(tmp_path)
     for spec in specs:
@@ -105,7 +106,7 @@ def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path) 
     assert proc.returncode == 130
     assert "interrupted: 1 done" in stdout
     # The interrupted solver was stopped with the sweep, not left running.
-    pid = int((second / ".sweep.pid").read_text())
+    pid = int((second / PID_FILE).read_text())
     with pytest.raises(ProcessLookupError):
         os.killpg(pid, 0)
     done_log = first / "log.vibratedBedFoam"
@@ -138,7 +139,7 @@ def test_failing_case_is_recorded_and_the_others_finish(tmp_path: Path) -> None:
     specs = [CaseSpec("diverging", {"Gamma": 3.0}, diverging),
              CaseSpec("fine0", {"Gamma": 0.9}, TINY | {"Gamma": 0.9}),
              CaseSpec("fine1", {"Gamma": 1.2}, TINY | {"Gamma": 1.2})]
-    summary = run_sweep(specs, tmp_path, workers=2, progress=False)
+    summary = run_campaign(specs, tmp_path, measure_case, workers=2, progress=False)
     assert summary.failed == ["diverging"]
     assert sorted(summary.done) == ["fine0", "fine1"]
     assert "1 failed" in summary.line
@@ -146,5 +147,5 @@ def test_failing_case_is_recorded_and_the_others_finish(tmp_path: Path) -> None:
     assert row["status"] == "failed" and "rho <= 0" in row["reason"]
     assert row["log"].endswith("log.vibratedBedFoam")
     # A second run leaves the failure recorded and runs nothing.
-    again = run_sweep(specs, tmp_path, workers=2, progress=False)
+    again = run_campaign(specs, tmp_path, measure_case, workers=2, progress=False)
     assert again.done == [] and again.failed == [] and len(again.skipped) == 3

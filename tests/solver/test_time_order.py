@@ -124,10 +124,11 @@ def bouncing_outputs(tmp_path: Path, scheme: str, outer: int, steps: int) -> tup
     """Probe amplitude and A of the bouncing scene on 16 x 16, periods 8-12,
     in ``steps`` steps a period (the Courant limits do not bind)."""
     from pyanalysis.foam import read_parameters
-    from pyanalysis.scenes import measure_scene, scene_dir
+    from pyanalysis.measures.scene import measure_scene
+    from pyanalysis.scenes import scene_dir
 
     case = make_case(tmp_path / f"bouncing_{scheme}{outer}_{steps}",
-                     **(read_parameters(scene_dir("bouncing")) | dict(
+                     **(read_parameters(scene_dir("bouncing")).entries() | dict(
                          nx=16, nz=16, periods=12, averageFrom=8, writeEvery=4,
                          timeScheme=scheme, nOuterCorrectors=outer, samplesPerPeriod=steps,
                          maxCo=100, maxAcousticCo=100)))

@@ -8,7 +8,7 @@ import pytest
 from pyanalysis.cli import main
 from pyanalysis.errors import ParameterError
 from pyanalysis.seeding import Seed, seed_values
-from pyanalysis.sweep import case_name, parse_mesh, parse_values, plan_cases
+from pyanalysis.campaign.plan import case_name, parse_mesh, parse_values, plan_cases
 
 
 def test_ranges_include_the_stop_and_keep_round_values() -> None:
@@ -62,7 +62,7 @@ def test_velocity_mode_seed_is_divergence_free() -> None:
 
 
 def test_resume_drops_a_half_written_time_only(tmp_path) -> None:
-    from pyanalysis.sweep import _drop_incomplete_write
+    from pyanalysis.foam.fields import drop_incomplete_write as _drop_incomplete_write
 
     trailer = "\n// ************************************************************************* //\n"
     for time, files in (("0", {"U": trailer}), ("1", {"U": trailer, "rho": trailer}),

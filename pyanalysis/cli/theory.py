@@ -1,23 +1,26 @@
 """``python -m pyanalysis theory ...``: the command-line face of the linear theory.
 
-This is the only module of :mod:`pyanalysis.theory` that reads arguments and
-writes output; the computations it calls are pure.  It provides
-:func:`add_parser`, the hook through which :mod:`pyanalysis.cli` assembles its
-command groups.
+The computations it calls are pure (:mod:`pyanalysis.theory`), the figures
+are :mod:`pyanalysis.reports.theory`'s.  A result that is not finite (an
+overflow at extreme parameters) is refused as bad input, never printed.  It
+provides :func:`add_parser`, the hook through which :mod:`pyanalysis.cli`
+assembles its command groups.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import logging
 import sys
-from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from pyanalysis.cli.options import folder, png_file
 from pyanalysis.errors import ParameterError, check_integer, check_nonnegative
-from pyanalysis.jsonout import dumps
+from pyanalysis.jsonout import dumps, output_folder
 from pyanalysis.jsonout import write as write_json
 from pyanalysis.theory.bounce import bounce
 from pyanalysis.theory.onset import METHODS, OnsetResult, onset, onset_over_modes
@@ -56,30 +59,39 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument("--method", choices=METHODS, default="averaged",
                    help="averaged: eq. 11 (paper); rate: mean Re sigma_+; floquet: exact ODE")
     p.add_argument("--xtol", type=float, default=1e-10, help="tolerance on Gamma_c")
-    p.set_defaults(func=_cmd_onset)
+    p.set_defaults(func=_checked(_cmd_onset))
 
     p = sub.add_parser("sigma", parents=[model, as_json], help="table of q and sigma_eff(q)")
     p.add_argument("--gamma", type=float, required=True, help="drive Gamma")
     p.add_argument("--q-min", type=float, default=0.0, help="smallest q (default 0)")
     p.add_argument("--q-max", type=float, default=1.0, help="largest q (default 1)")
     p.add_argument("--n", type=int, default=21, help="number of q values (default 21)")
-    p.set_defaults(func=_cmd_sigma)
+    p.set_defaults(func=_checked(_cmd_sigma))
 
     p = sub.add_parser("fig1", parents=[model], help="sigma_eff(q) at 1.05, Gamma_c, 1.2 (Fig. 1)")
-    p.add_argument("-o", "--output", type=Path, required=True, help="output PNG")
-    p.set_defaults(func=_cmd_fig1)
+    p.add_argument("-o", "--output", type=png_file, required=True, help="output PNG")
+    p.set_defaults(func=_checked(_cmd_fig1))
 
     p = sub.add_parser("map", parents=[model], help="Gamma_c against L, R and T")
-    p.add_argument("-o", "--output", type=Path, required=True, help="output PNG")
+    p.add_argument("-o", "--output", type=png_file, required=True, help="output PNG")
     p.add_argument("--methods", default="averaged,floquet",
                    help="comma-separated onset criteria (default averaged,floquet)")
-    p.set_defaults(func=_cmd_map)
+    p.set_defaults(func=_checked(_cmd_map))
 
     p = sub.add_parser("all", parents=[model], help="fig1.png, stability_map.png, theory.json")
-    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--out", type=folder, required=True, help="output directory")
     p.add_argument("--methods", default="averaged,floquet",
                    help="criteria of the stability map (default averaged,floquet)")
-    p.set_defaults(func=_cmd_all)
+    p.set_defaults(func=_checked(_cmd_all))
+
+
+def _checked(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
+    """``command`` without numpy's overflow warnings: what it prints is checked instead."""
+    @functools.wraps(command)
+    def run(args: argparse.Namespace) -> int:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return command(args)
+    return run
 
 
 def _params(args: argparse.Namespace) -> ModelParameters:
@@ -140,6 +152,9 @@ def _cmd_sigma(args: argparse.Namespace) -> int:
         raise ParameterError("q-max", q_max, f"q-max >= q-min = {q_min:g}")
     q = np.linspace(q_min, q_max, n)
     s = sigma_eff(q, args.gamma, params)
+    if not np.all(np.isfinite(s)):
+        raise ParameterError("q-max", q_max, "a range of q where sigma_eff is finite",
+                             f"it overflows at q = {q[~np.isfinite(s)][0]:.3g}")
     if args.json:
         print(dumps({"gamma": args.gamma, "q": q.tolist(), "sigma_eff": s.tolist()}))
     else:
@@ -150,28 +165,30 @@ def _cmd_sigma(args: argparse.Namespace) -> int:
 
 
 def _cmd_fig1(args: argparse.Namespace) -> int:
-    from pyanalysis.plotting import plot_fig1
+    from pyanalysis.reports.theory import plot_fig1
 
-    print(plot_fig1(args.output, _params(args)))
+    params = _params(args)
+    output_folder(args.output.parent, "-o")
+    print(plot_fig1(args.output, params))
     return 0
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from pyanalysis.plotting import plot_stability_map
+    from pyanalysis.reports.theory import plot_stability_map
 
-    print(plot_stability_map(args.output, _params(args), _methods(args.methods),
-                             progress=sys.stderr.isatty()))
+    params, methods = _params(args), _methods(args.methods)
+    output_folder(args.output.parent, "-o")
+    print(plot_stability_map(args.output, params, methods, progress=sys.stderr.isatty()))
     return 0
 
 
 def _cmd_all(args: argparse.Namespace) -> int:
-    from pyanalysis.plotting import plot_fig1, plot_stability_map
+    from pyanalysis.reports.theory import plot_fig1, plot_stability_map
     from pyanalysis.theory.report import reference_report
 
     params = _params(args)
     methods = _methods(args.methods)
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(args.out, "--out")
     report = reference_report(params)
     write_json(out / "theory.json", report)
     plot_fig1(out / "fig1.png", params)

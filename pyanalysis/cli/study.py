@@ -14,6 +14,7 @@ import logging
 import sys
 from pathlib import Path
 
+from pyanalysis.cli.options import folder
 from pyanalysis.foam import FoamNotBuilt
 
 __all__ = ["add_parser"]
@@ -30,7 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
                     "errors against the Richardson-extrapolated mesh limit, cost, Pareto front.")
     sub = study.add_subparsers(dest="study_command", metavar="COMMAND", required=True)
     p = sub.add_parser("run", help="run the study (resumes) and write its table and plot")
-    p.add_argument("--out", type=Path, default=Path("runs/study"), help="study folder")
+    p.add_argument("--out", type=folder, default=Path("runs/study"), help="study folder")
     p.add_argument("--scenes", nargs="+", default=["convection", "bouncing"],
                    help="scenes (default: convection bouncing)")
     p.add_argument("--coarsest", type=int, default=16, help="coarsest mesh per side (default 16)")
@@ -44,24 +45,20 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from pyanalysis.errors import ParameterError, check_integer
-    from pyanalysis.study import analyse_study, provenance, run_study, study_plan, write_study
+    from pyanalysis.campaign.provenance import provenance
+    from pyanalysis.reports.study import write_study
+    from pyanalysis.study import analyse_study, mesh_series, run_study, study_plan
 
-    coarsest = check_integer("coarsest", args.coarsest, 2)
-    finest = check_integer("finest", args.finest, 2)
-    meshes = [coarsest]
-    while meshes[-1] < finest:
-        meshes.append(2 * meshes[-1])
-    if meshes[-1] != finest:
-        raise ParameterError("finest", finest, f"coarsest times a power of 2 ({coarsest}, "
-                             f"{2 * coarsest}, {4 * coarsest}, ...)")
-    plan = study_plan(tuple(args.scenes), tuple(meshes), args.middle)
+    plan = study_plan(tuple(args.scenes), mesh_series(args.coarsest, args.finest), args.middle)
     try:
-        results = run_study(args.out, plan, periods=args.periods, spin_up=args.spin_up,
-                            progress=sys.stderr.isatty())
+        results, interrupted = run_study(args.out, plan, periods=args.periods,
+                                         spin_up=args.spin_up, progress=sys.stderr.isatty())
     except FoamNotBuilt as exc:
         print(f"pyanalysis: {exc}", file=sys.stderr)
         return 1
+    if interrupted:
+        print("study interrupted: run again to resume")
+        return 130
     analysis = analyse_study(results)
     meta = provenance() | {"periods": args.periods, "spin_up": args.spin_up}
     for path in write_study(args.out, analysis, meta):

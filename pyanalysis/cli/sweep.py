@@ -10,7 +10,9 @@
 - ``report RUNDIR``: ``report.md`` and figures for the sweeps and onset
   searches under RUNDIR, against the linear theory.
 
-Provides :func:`add_parser`, the hook of :mod:`pyanalysis.cli`.
+The rules (what each option sets, the limits) are :mod:`pyanalysis.campaign`'s;
+this module translates arguments.  Provides :func:`add_parser`, the hook of
+:mod:`pyanalysis.cli`.
 """
 
 from __future__ import annotations
@@ -21,18 +23,25 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from pyanalysis.errors import ParameterError, check_positive
+from pyanalysis.cli.options import folder
+from pyanalysis.errors import ParameterError
 
-__all__ = ["add_parser", "case_settings", "seed_from_args", "run_onset"]
+__all__ = ["add_parser"]
 
 logger = logging.getLogger(__name__)
 
+#: The side walls of a sweep that names none.
+DEFAULT_SIDES = "noSlip"
+
+
 def _common(parser: argparse.ArgumentParser) -> None:
     """Options shared by sweep and onset: what each case is."""
+    from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS
     from pyanalysis.seeding import SEED_FIELDS, SEED_SHAPES
 
-    parser.add_argument("--sides", default="noSlip",
-                        help="side walls, comma-separated: noSlip, slip, cyclic (default noSlip)")
+    parser.add_argument("--sides", default=None,
+                        help="side walls, comma-separated: noSlip, slip, cyclic "
+                             f"(default {DEFAULT_SIDES})")
     parser.add_argument("--mesh", default=None,
                         help="NXxNZ cells (default: the preset's, else the template's "
                              "64x64; sweep meshes with --vary nx=...)")
@@ -57,7 +66,11 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=1, help="cases run at once (default 1)")
     parser.add_argument("--np", type=int, default=1, dest="processes",
                         help="MPI ranks per case (default 1)")
-    parser.add_argument("--out", type=Path, required=True, help="the sweep folder")
+    parser.add_argument("--max-cases", type=int, default=MAX_CASES,
+                        help=f"refuse a plan of more cases (default {MAX_CASES})")
+    parser.add_argument("--max-cells", type=int, default=MAX_CELLS,
+                        help=f"refuse a case of more cells (default {MAX_CELLS})")
+    parser.add_argument("--out", type=folder, required=True, help="the sweep folder")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -86,7 +99,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.set_defaults(func=_cmd_onset)
 
     p = subparsers.add_parser("report", help="report.md and figures for a sweep folder")
-    p.add_argument("rundir", type=Path, metavar="RUNDIR",
+    p.add_argument("rundir", type=folder, metavar="RUNDIR",
                    help="a folder holding sweeps (results.json) and onset searches (onset.json)")
     p.add_argument("--animate", default=None, metavar="CASE",
                    help="case to animate over one period (default: the sweep's highest Gamma)")
@@ -94,7 +107,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.set_defaults(func=_cmd_report)
 
 
-def seed_from_args(args: argparse.Namespace) -> Any:
+def _seed(args: argparse.Namespace) -> Any:
     """The :class:`pyanalysis.seeding.Seed` the options ask for, or None."""
     from pyanalysis.seeding import Seed
 
@@ -104,133 +117,121 @@ def seed_from_args(args: argparse.Namespace) -> Any:
                 m=args.seed_m, q=args.seed_q)
 
 
-def case_settings(args: argparse.Namespace) -> dict[str, Any]:
-    """caseParameters set in every case: the preset, then --mesh/--periods, then --set.
-
-    The spin-up and write interval follow the run length unless set: about a
-    third of the run before the period average, and about eight write windows
-    for the history of A.
-    """
-    from pyanalysis.foam import read_parameters
-    from pyanalysis.foam.environment import TEMPLATE_DIR
-    from pyanalysis.sweep import parse_value
-
-    settings: dict[str, Any] = {}
-    explicit: dict[str, Any] = {}
-    for item in args.set:
+def _pairs(option: str, items: list[str], allowed: str) -> dict[str, str]:
+    """``NAME=VALUE`` options by name; a name given twice is refused."""
+    pairs: dict[str, str] = {}
+    for item in items:
         name, sep, value = item.partition("=")
+        name = name.strip()
         if not sep or not name:
-            raise ParameterError("--set", item, "NAME=VALUE")
-        explicit[name.strip()] = parse_value(value)
-    if args.preset:
-        from pyanalysis.presets import preset_parameters
-
-        template = read_parameters(TEMPLATE_DIR)
-        L = float(explicit.get("L", template["L"]))
-        H = float(explicit.get("H", template["H"]))
-        settings |= preset_parameters(args.preset, L=L, H=H)
-    if args.periods is not None:
-        periods = check_positive("periods", args.periods)
-        settings["periods"] = int(periods) if periods == int(periods) else periods
-        write_every = max(1, round(periods / 8))
-        settings["writeEvery"] = write_every
-        settings["averageFrom"] = write_every * max(1, round(periods / (3 * write_every)))
-    settings |= explicit
-    return settings
+            raise ParameterError(option, item, allowed)
+        if name in pairs:
+            raise ParameterError(option, item, "each name once", f"{name} is given twice")
+        pairs[name] = value
+    return pairs
 
 
-def _varied(args: argparse.Namespace, gammas: list[Any] | None) -> dict[str, list[Any]]:
-    from pyanalysis.sweep import parse_values
+def _settings(args: argparse.Namespace) -> dict[str, Any]:
+    """caseParameters set in every case: the preset, --mesh, --periods and --set."""
+    from pyanalysis.campaign.plan import case_settings, parse_mesh, parse_value
 
-    varied: dict[str, list[Any]] = {}
-    if gammas is not None:
-        varied["Gamma"] = gammas
-    for item in getattr(args, "vary", []):
-        name, sep, spec = item.partition("=")
-        if not sep or not name:
-            raise ParameterError("--vary", item, "NAME=SPEC (start:stop:step or a,b,c)")
-        varied[name.strip()] = parse_values(name.strip(), spec)
-    sides = [s for s in args.sides.split(",") if s]
-    if len(sides) > 1 or "sideWalls" not in varied:
-        varied["sideWalls"] = sides
-    return varied
+    explicit = {n: parse_value(v) for n, v in _pairs("--set", args.set, "NAME=VALUE").items()}
+    return case_settings(preset=args.preset, periods=args.periods,
+                         mesh=parse_mesh(args.mesh) if args.mesh else None, settings=explicit)
 
 
-def _mesh_settings(args: argparse.Namespace) -> dict[str, Any]:
-    from pyanalysis.sweep import parse_mesh
+def _sides(args: argparse.Namespace, fixed: dict[str, Any]) -> list[Any]:
+    """The side walls that --sides (or a --set sideWalls) asks for."""
+    from pyanalysis.campaign.plan import parse_values
 
-    if not args.mesh:
-        return {}
-    nx, nz = parse_mesh(args.mesh)
-    return {"nx": nx, "nz": nz}
+    if args.sides is not None and "sideWalls" in fixed:
+        raise ParameterError("--set sideWalls", fixed["sideWalls"], "either --sides or --set",
+                             "both name the side walls")
+    if args.sides is None:
+        return [fixed.pop("sideWalls", DEFAULT_SIDES)]
+    return parse_values("--sides", args.sides)
 
 
-def _check_seed_sides(seed: Any, sides: list[str]) -> None:
+def _check_seed_sides(seed: Any, sides: list[Any]) -> None:
     if seed is not None and seed.shape == "mode" and seed.m % 2 and "cyclic" in sides:
         raise ParameterError("--seed-m", seed.m, "an even mode with cyclic sides",
                              "cos(m pi x/L) fits a periodic box only for even m")
 
 
-def _exit_status(summary: Any) -> int:
-    print(summary.line)
-    if summary.interrupted:
-        return 130
-    return 1 if summary.failed else 0
+def _check_two_d(fixed: dict[str, Any]) -> None:
+    if fixed.get("box", "twoD") != "twoD":
+        raise ParameterError("box", fixed["box"], "twoD",
+                             "a sweep's measures (stream function, probe line) read a 2D box")
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from pyanalysis.campaign.plan import parse_values, plan_cases
+    from pyanalysis.campaign.run import run_campaign
     from pyanalysis.foam import FoamNotBuilt
-    from pyanalysis.sweep import parse_values, plan_cases, run_sweep
+    from pyanalysis.measures.sweep import measure_case
 
-    gammas = parse_values("Gamma", args.gamma) if args.gamma else None
-    varied = _varied(args, gammas)
-    fixed = case_settings(args) | _mesh_settings(args)
-    fixed = {k: v for k, v in fixed.items() if k not in varied}
-    seed = seed_from_args(args)
-    _check_seed_sides(seed, [str(s) for s in varied.get("sideWalls", [])])
-    specs = plan_cases(varied, fixed, seed)
+    fixed = _settings(args)
+    _check_two_d(fixed)
+    varied: dict[str, list[Any]] = {}
+    if args.gamma is not None:
+        varied["Gamma"] = parse_values("Gamma", args.gamma, args.max_cases)
+    for name, spec in _pairs("--vary", args.vary, "NAME=SPEC (start:stop:step or a,b,c)").items():
+        if name in varied:
+            raise ParameterError("--vary", name, "a name that --gamma does not sweep")
+        varied[name] = parse_values(name, spec, args.max_cases)
+    if "sideWalls" in varied:
+        if args.sides is not None:
+            raise ParameterError("--sides", args.sides, "either --sides or --vary sideWalls")
+    else:
+        varied["sideWalls"] = _sides(args, fixed)
+    seed = _seed(args)
+    _check_seed_sides(seed, varied["sideWalls"])
+    specs = plan_cases(varied, fixed, seed, max_cases=args.max_cases, max_cells=args.max_cells)
     try:
-        summary = run_sweep(specs, args.out, workers=args.workers, processes=args.processes,
-                            progress=sys.stderr.isatty(),
-                            description={"varied": varied, "fixed": fixed,
-                                         "seed": seed.as_dict() if seed else None,
-                                         "preset": args.preset},
-                            remeasure=args.remeasure)
+        summary = run_campaign(specs, args.out, measure_case, workers=args.workers,
+                               processes=args.processes, progress=sys.stderr.isatty(),
+                               description={"varied": varied, "fixed": fixed,
+                                            "seed": seed.as_dict() if seed else None,
+                                            "preset": args.preset},
+                               remeasure=args.remeasure, max_cases=args.max_cases,
+                               max_cells=args.max_cells)
     except FoamNotBuilt as exc:
         print(f"pyanalysis: {exc}", file=sys.stderr)
         return 1
     for name in summary.failed:
         print(f"failed: {name}: {summary.rows[name].get('reason')}")
-    return _exit_status(summary)
+    print(f"sweep {summary.line}")
+    if summary.interrupted:
+        return 130
+    return 1 if summary.failed else 0
 
 
-def run_onset(args: argparse.Namespace, side: str) -> dict[str, Any]:
-    """The onset search that the options ask for, for one side-wall choice."""
-    from pyanalysis.sweep import run_onset_search
+def _cmd_onset(args: argparse.Namespace) -> int:
+    from pyanalysis.campaign.onset import run_onset_search
+    from pyanalysis.foam import FoamNotBuilt
 
     try:
         low, high = (float(v) for v in args.gamma_range.split(":"))
     except ValueError:
         raise ParameterError("--range", args.gamma_range, "LOW:HIGH, two numbers") from None
-    fixed = case_settings(args) | _mesh_settings(args) | {"sideWalls": side}
-    seed = seed_from_args(args)
+    fixed = _settings(args)
+    _check_two_d(fixed)
+    if "Gamma" in fixed:
+        raise ParameterError("--set Gamma", fixed["Gamma"], "no Gamma", "the search sets Gamma")
+    seed = _seed(args)
     if seed is None:
         raise ParameterError("--no-seed", True, "a seeded run",
                              "the onset is found from the growth of a seeded perturbation")
-    _check_seed_sides(seed, [side])
-    return run_onset_search(fixed, seed, low, high, args.tol, Path(args.out) / side,
-                            workers=args.workers, processes=args.processes,
-                            initial=args.initial, progress=sys.stderr.isatty(),
-                            remeasure=args.remeasure)
-
-
-def _cmd_onset(args: argparse.Namespace) -> int:
-    from pyanalysis.foam import FoamNotBuilt
-
+    sides = _sides(args, fixed)
+    _check_seed_sides(seed, sides)
     status = 0
-    for side in [s for s in args.sides.split(",") if s]:
+    for side in sides:
         try:
-            result = run_onset(args, side)
+            result = run_onset_search(fixed | {"sideWalls": side}, seed, low, high, args.tol,
+                                      Path(args.out) / str(side), workers=args.workers,
+                                      processes=args.processes, initial=args.initial,
+                                      progress=sys.stderr.isatty(), remeasure=args.remeasure,
+                                      max_cases=args.max_cases, max_cells=args.max_cells)
         except FoamNotBuilt as exc:
             print(f"pyanalysis: {exc}", file=sys.stderr)
             return 1
@@ -239,13 +240,13 @@ def _cmd_onset(args: argparse.Namespace) -> int:
             print(f"{side}: {result['character']}")
         if result["interrupted"]:
             return 130
-        if not result["found"] and "failed" in result["message"]:
+        if not result["complete"]:
             status = 1
     return status
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from pyanalysis.sweep_report import write_report
+    from pyanalysis.reports.sweep import write_report
 
     if not args.rundir.is_dir():
         raise ParameterError("RUNDIR", str(args.rundir), "an existing sweep folder")

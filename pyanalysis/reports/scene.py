@@ -1,7 +1,7 @@
-"""Figures of the scenes: the paper's Fig. 2a (probe signal) and 2b (mean flow).
+"""The scenes' report: the paper's Fig. 2a (probe signal) and 2b (mean flow), and summary.json.
 
-Only plotting lives here; every number comes from :mod:`pyanalysis.scenes`.
-Matplotlib runs with the non-interactive Agg backend, so no display is needed.
+Every number comes from :mod:`pyanalysis.measures.scene`.  Matplotlib runs
+with the non-interactive Agg backend, so no display is needed.
 """
 
 from __future__ import annotations
@@ -9,6 +9,7 @@ from __future__ import annotations
 import logging
 import math
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -16,12 +17,22 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
 
-from pyanalysis.scenes import SceneMeasures  # noqa: E402
+from pyanalysis.errors import ParameterError  # noqa: E402
+from pyanalysis.jsonout import output_folder  # noqa: E402
+from pyanalysis.jsonout import write as write_json  # noqa: E402
+from pyanalysis.measures.scene import SceneMeasures, measure_scene  # noqa: E402
+from pyanalysis.scenes import scene_dir  # noqa: E402
 
-__all__ = ["plot_probe", "plot_mean_flow"]
+__all__ = ["FIGURES", "plot_probe", "plot_mean_flow", "write_report"]
 
 logger = logging.getLogger(__name__)
 
+#: Figure files per scene: (probe signal, mean flow).  The paper shows the
+#: probe at Gamma = 0.9 (its Fig. 2a) and the mean flow at 1.2 (Fig. 2b).
+FIGURES: dict[str, tuple[str, str]] = {
+    "bouncing": ("fig2a.png", "fig2b_bouncing.png"),
+    "convection": ("fig2a_convection.png", "fig2b.png"),
+}
 #: Periods shown in the close-up of the probe signal.
 CLOSE_UP_PERIODS = 4
 
@@ -121,3 +132,40 @@ def plot_mean_flow(path: str | Path, measures: SceneMeasures, arrows: int = 16) 
     plt.close(fig)
     logger.info("wrote %s", out)
     return out
+
+
+def write_report(out: Path, names: list[str], test: bool = False,
+                 preset: str | None = None) -> dict[str, Any]:
+    """Measure each scene's run, write its two figures and ``out/summary.json``.
+
+    ``test`` reports the ``-test`` runs, ``preset`` the runs with that
+    preset's numerics (``scene run --preset``).
+
+    Returns
+    -------
+    dict
+        The summary, by scene name.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown scene, one that has not been run, or an output folder
+        that cannot be written.
+    """
+    sub = "test" if test else preset
+    run_dirs = {name: scene_dir(name) / sub if sub else scene_dir(name) for name in names}
+    for name, run_dir in run_dirs.items():
+        if not (run_dir / "postProcessing").is_dir():
+            command = (f"python -m pyanalysis scene run {name}" + (" --test" if test else "")
+                       + (f" --preset {preset}" if preset else ""))
+            raise ParameterError("NAME", name, "a scene that has been run", f"run '{command}' first")
+    output_folder(out, "out")
+    summary: dict[str, Any] = {}
+    for name, run_dir in run_dirs.items():
+        measures = measure_scene(run_dir, name)
+        probe_png, flow_png = FIGURES[name]
+        plot_probe(out / probe_png, measures)
+        plot_mean_flow(out / flow_png, measures)
+        summary[name] = measures.summary | {"figures": [probe_png, flow_png]}
+    write_json(out / "summary.json", summary)
+    return summary

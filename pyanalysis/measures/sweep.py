@@ -1,6 +1,6 @@
 """Measure one finished case of a sweep, and export its mean flow.
 
-The scene measures (:func:`pyanalysis.scenes.measure_scene`: probe tone, the
+The scene measures (:func:`pyanalysis.measures.scene.measure_scene`: probe tone, the
 period-averaged mass flux's circulation amplitude A and rolls, the per-window
 history, Mach number, mass drift) are reused as they are; added here are the
 growth exponent of the seeded perturbation, fitted period by period to the
@@ -26,12 +26,14 @@ from pyanalysis.growth import (
     odd_part_amplitude,
     per_period_rms,
 )
-from pyanalysis.foam import box_field, list_times, read_field, read_parameters, read_probes, read_total_mass
+from pyanalysis.foam.case import read_parameters
+from pyanalysis.foam.fields import box_field, list_times, read_field
+from pyanalysis.foam.tables import read_probes, read_total_mass
+from pyanalysis.measures.scene import MeanFlow, measure_scene
 
 if TYPE_CHECKING:
-    from pyanalysis.scenes import MeanFlow
+    from pyanalysis.campaign.plan import CaseSpec
     from pyanalysis.seeding import Seed
-    from pyanalysis.sweep import CaseSpec
 
 __all__ = ["MEAN_FLOW_VTU", "growth_signal", "measure_case", "export_mean_flow"]
 
@@ -44,7 +46,6 @@ SKIP_PERIODS = 3
 LATE_SHARE = 0.5
 #: Growth by more than this over the first fitted period's RMS ends the fit.
 LINEAR_RANGE = 100.0
-
 
 
 def growth_signal(run_dir: Path, seed: Seed | None, periodic: bool,
@@ -107,20 +108,16 @@ def measure_case(run_dir: Path, spec: CaseSpec | None = None) -> dict[str, Any]:
         ``mass_drift``, ``cells``, ``steps``, ``cell_steps``, ``wall_time_s``)
         and nested detail (``A_windows``, ``growth`` with the per-period RMS).
     """
-    from pyanalysis.scenes import measure_scene
-
     run_dir = Path(run_dir)
     scene = measure_scene(run_dir, run_dir.name)
     s = scene.summary
     params = read_parameters(run_dir)
-    nx, nz = int(params["nx"]), int(params["nz"])
+    nx, nz = params.nx, params.nz
     L, H = s["box"]["L"], s["box"]["H"]
-    period = 2 * math.pi / float(params["omega"])
-    periodic = str(params["sideWalls"]) == "cyclic"
     seed = spec.seed if spec is not None else None
 
-    signal, t, amplitude = growth_signal(run_dir, seed, periodic, L)
-    ends, rms = per_period_rms(t, amplitude, period)
+    signal, t, amplitude = growth_signal(run_dir, seed, params.periodic, L)
+    ends, rms = per_period_rms(t, amplitude, params.period)
     start = rms[SKIP_PERIODS] if rms.size > SKIP_PERIODS else math.inf
     floor = noise_floor(rms)
     cap = LINEAR_RANGE * start if math.isfinite(start) and start > floor else math.inf
@@ -128,7 +125,7 @@ def measure_case(run_dir: Path, spec: CaseSpec | None = None) -> dict[str, Any]:
 
     windows = s["settling"]["windows"]
     mass = read_total_mass(run_dir)
-    cells = nx * nz * (int(params["ny"]) if str(params["box"]) == "threeD" else 1)
+    cells = params.cells
     end = list_times(run_dir)[-1]
     try:
         export_mean_flow(run_dir, end, scene.mean_flow, nx, nz, L, H, run_dir / MEAN_FLOW_VTU)

@@ -4,8 +4,9 @@
 its Allrun, or with a preset's numerics in ``cases/NAME/P``;
 ``scene report --out DIR [--test | --preset P] [NAME ...]`` measures the finished runs and
 writes, per scene, the probe figure and the mean-flow figure, and one
-``summary.json`` for all.  Provides :func:`add_parser`, the hook through
-which :mod:`pyanalysis.cli` assembles its command groups.
+``summary.json`` for all (:mod:`pyanalysis.reports.scene`).  Provides
+:func:`add_parser`, the hook through which :mod:`pyanalysis.cli` assembles
+its command groups.
 """
 
 from __future__ import annotations
@@ -13,23 +14,14 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
-from pathlib import Path
-from typing import Any
 
+from pyanalysis.cli.options import folder
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import CaseFailed, FoamNotBuilt
-from pyanalysis.jsonout import write as write_json
 
-__all__ = ["FIGURES", "add_parser", "write_report"]
+__all__ = ["add_parser"]
 
 logger = logging.getLogger(__name__)
-
-#: Figure files per scene: (probe signal, mean flow).  The paper shows the
-#: probe at Gamma = 0.9 (its Fig. 2a) and the mean flow at 1.2 (Fig. 2b).
-FIGURES: dict[str, tuple[str, str]] = {
-    "bouncing": ("fig2a.png", "fig2b_bouncing.png"),
-    "convection": ("fig2a_convection.png", "fig2b.png"),
-}
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -56,71 +48,32 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
     p = sub.add_parser("report", parents=[quick],
                        help="figures and summary.json of finished scene runs")
-    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--out", type=folder, required=True, help="output directory")
     p.add_argument("names", metavar="NAME", nargs="*",
                    help="scenes to report (default: all, " + ", ".join(SCENES) + ")")
     p.set_defaults(func=_cmd_report)
 
 
-def write_report(out: Path, names: list[str], test: bool = False,
-                 preset: str | None = None) -> dict[str, Any]:
-    """Measure each scene's run, write its two figures and ``out/summary.json``.
-
-    ``test`` reports the ``-test`` runs, ``preset`` the runs with that
-    preset's numerics (``scene run --preset``).
-
-    Returns
-    -------
-    dict
-        The summary, by scene name.
-
-    Raises
-    ------
-    ParameterError
-        For an unknown scene, or one that has not been run.
-    """
-    from pyanalysis.scene_plots import plot_mean_flow, plot_probe
-    from pyanalysis.scenes import measure_scene, scene_dir
-
-    sub = "test" if test else preset
-    run_dirs = {name: scene_dir(name) / sub if sub else scene_dir(name) for name in names}
-    for name, run_dir in run_dirs.items():
-        if not (run_dir / "postProcessing").is_dir():
-            command = (f"python -m pyanalysis scene run {name}" + (" --test" if test else "")
-                       + (f" --preset {preset}" if preset else ""))
-            raise ParameterError("NAME", name, "a scene that has been run", f"run '{command}' first")
-    out.mkdir(parents=True, exist_ok=True)
-    summary: dict[str, Any] = {}
-    for name, run_dir in run_dirs.items():
-        measures = measure_scene(run_dir, name)
-        probe_png, flow_png = FIGURES[name]
-        plot_probe(out / probe_png, measures)
-        plot_mean_flow(out / flow_png, measures)
-        summary[name] = measures.summary | {"figures": [probe_png, flow_png]}
-    write_json(out / "summary.json", summary)
-    return summary
-
-
 def _cmd_run(args: argparse.Namespace) -> int:
-    from pyanalysis.presets import run_preset_scene
-    from pyanalysis.scenes import run_scene
+    from pyanalysis.scenes import run_preset_scene, run_scene
 
     if args.test and args.preset:
         raise ParameterError("--preset", args.preset, "either --test or --preset, not both")
     try:
         if args.preset:
-            run_dir = run_preset_scene(args.name, args.preset, processes=args.processes)
+            run = run_preset_scene(args.name, args.preset, processes=args.processes)
         else:
-            run_dir = run_scene(args.name, test=args.test, processes=args.processes,
-                                progress=sys.stderr.isatty())
+            run = run_scene(args.name, test=args.test, processes=args.processes,
+                            progress=sys.stderr.isatty())
     except (CaseFailed, FoamNotBuilt) as exc:
         print(f"pyanalysis: {exc}", file=sys.stderr)
         return 1
-    print(run_dir)
+    print(run.run_dir)
     return 0
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    from pyanalysis.reports.scene import write_report
     from pyanalysis.scenes import SCENES
 
     if args.test and args.preset:

@@ -1,10 +1,12 @@
 """The single command-line entry point, ``python -m pyanalysis``.
 
-Commands come in groups (``theory`` now; ``scene``, ``sweep`` ... later).  Each
-group is a module listed in :data:`COMMAND_GROUPS` that provides
-``add_parser(subparsers)``; it registers its subcommands and gives each a
-``func(args) -> int`` default.  A bad parameter anywhere ends the program with
-one line on stderr and exit status 2, never a traceback.
+Commands come in groups (``theory``, ``scene``, ``study``, ``sweep``,
+``units``).  Each group is a module of this package listed in
+:data:`COMMAND_GROUPS` that provides ``add_parser(subparsers)``; it registers
+its subcommands and gives each a ``func(args) -> int`` default.  The group
+modules only translate arguments into calls of the package.  A bad parameter
+anywhere ends the program with one line on stderr and exit status 2, never a
+traceback.
 """
 
 from __future__ import annotations
@@ -24,11 +26,11 @@ logger = logging.getLogger(__name__)
 
 #: Modules that contribute a command group; append a module path to add one.
 COMMAND_GROUPS: list[str] = [
-    "pyanalysis.theory.cli",
-    "pyanalysis.scene_cli",
-    "pyanalysis.study_cli",
-    "pyanalysis.sweep_cli",
-    "pyanalysis.units_cli",
+    "pyanalysis.cli.theory",
+    "pyanalysis.cli.scene",
+    "pyanalysis.cli.study",
+    "pyanalysis.cli.sweep",
+    "pyanalysis.cli.units",
 ]
 
 

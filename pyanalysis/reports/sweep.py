@@ -11,7 +11,11 @@ under the folder and sets them against the linear theory of
 - ``wavenumber.png``: the rolls' wavenumber against the most unstable q_m;
 - ``animation.gif``: one period of one case (density and velocity);
 - ``report.md``: the tables, the Gamma_c table, the acoustic frequencies of
-  the box beside the drive's, and every disagreement with its numbers.
+  the box beside the drive's, every disagreement with its numbers, and the
+  cases that failed with their reasons.
+
+The figures are :mod:`pyanalysis.reports.sweep_figures`'s, the animation
+:mod:`pyanalysis.reports.animation`'s.
 """
 
 from __future__ import annotations
@@ -19,54 +23,74 @@ from __future__ import annotations
 import json
 import logging
 import math
-import shutil
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from pyanalysis.campaign.onset import ONSET_FILE
+from pyanalysis.campaign.results import RESULTS, manifest_path, read_results
 from pyanalysis.errors import ParameterError, check_integer
+from pyanalysis.jsonout import write_text
+from pyanalysis.onset_search import bifurcation_fit
+from pyanalysis.reports.animation import animate_case
+from pyanalysis.reports.sweep_figures import (
+    PAPER_GAMMA_C,
+    plot_amplitude,
+    plot_growth,
+    plot_wavenumber,
+)
+from pyanalysis.theory import ModelParameters, floquet_peak, onset
+from pyanalysis.theory.continuum import sound_speed
 
-__all__ = ["PAPER_GAMMA_C", "collect", "theory_onsets", "acoustic_frequencies",
-           "animate_case", "write_report"]
+__all__ = ["collect", "theory_onsets", "acoustic_frequencies", "write_report"]
 
 logger = logging.getLogger(__name__)
 
-#: The paper's onset for L = 10, R = T = 10, m = 1.
-PAPER_GAMMA_C = 1.12
 
-
-def collect(rundir: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    """The done cases of every sweep under ``rundir``, and every onset search.
+def collect(rundir: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]],
+                                   list[dict[str, Any]]]:
+    """The done and the failed cases of every sweep under ``rundir``, and every onset search.
 
     Returns
     -------
     cases : list of dict
-        Each case's measures plus ``case`` (its folder), ``sweep`` (the
+        Each done case's measures plus ``case`` (its folder), ``sweep`` (the
         sweep folder, relative) and ``onset_search`` (whether an onset search
         made it).
+    failed : list of dict
+        Each failed case's ``case``, ``sweep`` and ``reason``.
     onsets : list of dict
         The contents of each ``onset.json``.
-    """
-    from pyanalysis.sweep import ONSET_FILE, RESULTS
 
-    cases, onsets = [], []
+    Raises
+    ------
+    ParameterError
+        For a table or an ``onset.json`` that is not whole JSON.
+    """
+    cases, failed, onsets = [], [], []
     for path in sorted(rundir.rglob(RESULTS)):
-        table = json.loads(path.read_text())
-        search = bool(table.get("sweep", {}).get("onset_search"))
+        table = read_results(path.parent)
+        campaign = table.get("campaign", {})
+        if "study" in campaign or "extremes" in campaign:
+            continue  # campaigns of other measures
+        where = {"sweep": str(path.parent.relative_to(rundir)),
+                 "onset_search": bool(campaign.get("onset_search"))}
         for name, row in table["cases"].items():
             if row and row.get("status") == "done":
-                cases.append(row["measures"] | {"case": str(path.parent / name),
-                                                "sweep": str(path.parent.relative_to(rundir)),
-                                                "onset_search": search})
+                cases.append(row["measures"] | {"case": str(path.parent / name)} | where)
+            elif row:
+                failed.append({"case": name, "reason": row.get("reason", "")} | where)
     for path in sorted(rundir.rglob(ONSET_FILE)):
-        onsets.append(json.loads(path.read_text()) | {"folder": str(path.parent)})
-    return cases, onsets
+        try:
+            onsets.append(json.loads(path.read_text()) | {"folder": str(path.parent)})
+        except json.JSONDecodeError as exc:
+            raise ParameterError("onset", str(path), "a whole onset.json",
+                                 f"it is not valid JSON ({exc}); run the search again") from None
+    return cases, failed, onsets
 
 
-def _model(manifest_params: dict[str, Any], m: int) -> Any:
-    from pyanalysis.theory import ModelParameters
-
+def _model(manifest_params: dict[str, Any], m: int) -> ModelParameters:
     p = manifest_params
     return ModelParameters(R=float(p["R"]), T=float(p["T"]), L=float(p["L"]),
                            chi=float(p["chi"]), m=m)
@@ -74,8 +98,6 @@ def _model(manifest_params: dict[str, Any], m: int) -> Any:
 
 def theory_onsets(params: dict[str, Any]) -> dict[str, dict[str, float]]:
     """Averaged and Floquet Gamma_c and q_c for m = 1 and m = 2 (the lowest periodic mode)."""
-    from pyanalysis.theory import onset
-
     result: dict[str, dict[str, float]] = {}
     for m in (1, 2):
         for method in ("averaged", "floquet"):
@@ -90,8 +112,6 @@ def acoustic_frequencies(params: dict[str, Any], count: int = 3) -> dict[str, li
     Vertical ``n pi c/H``; horizontal ``m pi c/L`` between walls, ``2 m pi c/L``
     for cyclic sides; ``c`` from the closure at the mean density.
     """
-    from pyanalysis.theory.continuum import sound_speed
-
     count = check_integer("count", count, 1)
     c = float(sound_speed(float(params["rho0"]), float(params["T"]), float(params["b"])))
     L, H = float(params["L"]), float(params["H"])
@@ -103,7 +123,9 @@ def acoustic_frequencies(params: dict[str, Any], count: int = 3) -> dict[str, li
 
 
 def _params_of(case: str) -> dict[str, Any]:
-    return json.loads(Path(case + ".json").read_text())["parameters"]
+    """A case's parameters, from its manifest beside it."""
+    path = manifest_path(Path(case).parent, Path(case).name)
+    return json.loads(path.read_text())["parameters"]
 
 
 def _by_side(cases: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
@@ -138,143 +160,9 @@ def _sign_change(rows: list[dict[str, Any]]) -> float | None:
     return None
 
 
-def animate_case(case: Path, out_gif: Path, frames: int = 16) -> Path:
-    """A GIF of one more period of a finished case: density and velocity.
-
-    The case's last written state is copied to ``<out_gif's folder>/animation/``
-    and run for one period with a write every ``1/frames`` of it; the frames
-    are read through pyvista (float32 is enough for a picture).
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, PillowWriter
-    from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
-
-    from pyanalysis.foam import box_field, list_times, read_cells, read_parameters, run_case
-
-    frames = check_integer("frames", frames, 2)
-    work = out_gif.parent / "animation" / case.name
-    if work.exists():
-        shutil.rmtree(work)
-    work.mkdir(parents=True)
-    for name in ("Allrun", "caseParameters", "system", "constant", "0.orig"):
-        source = case / name
-        (shutil.copytree if source.is_dir() else shutil.copy2)(source, work / name)
-    shutil.rmtree(work / "constant" / "polyMesh", ignore_errors=True)
-    last = list_times(case)[-1]
-    shutil.copytree(case / last, work / last)
-    params = read_parameters(case)
-    period = 2 * math.pi / float(params["omega"])
-    start = float(last) / period
-    parsed = ParsedParameterFile(str(work / "caseParameters"), noHeader=True,
-                                 preserveComments=False)
-    parsed["periods"] = round(start) + 1
-    parsed["writeEvery"] = 1.0 / frames
-    parsed.writeFile()
-    run_case(work)
-    nx, nz = int(params["nx"]), int(params["nz"])
-    L, H = float(params["L"]), float(params["H"])
-    times = [float(t) for t in list_times(work) if float(t) > float(last) + 1e-9]
-    data = []
-    for t in times:
-        cells = read_cells(work, t)
-        data.append((t, box_field(cells["rho"], nx, nz), box_field(cells["U"], nx, nz)))
-    fig, ax = plt.subplots(figsize=(5, 4.6))
-    vmax = max(float(d[1].max()) for d in data)
-    image = ax.imshow(data[0][1], origin="lower", extent=(0, L, 0, H), cmap="viridis",
-                      vmin=0, vmax=vmax)
-    fig.colorbar(image, ax=ax, label="rho")
-    step = max(1, nx // 16)
-    x = (np.arange(nx) + 0.5) * L / nx
-    z = (np.arange(nz) + 0.5) * H / nz
-    arrows = ax.quiver(x[::step], z[::step], data[0][2][::step, ::step, 0],
-                       data[0][2][::step, ::step, 2], color="white", scale=40)
-    title = ax.set_title("")
-    ax.set_xlabel("x")
-    ax.set_ylabel("z")
-
-    def draw(i: int) -> Any:
-        t, rho, U = data[i]
-        image.set_data(rho)
-        arrows.set_UVC(U[::step, ::step, 0], U[::step, ::step, 2])
-        title.set_text(f"Gamma = {float(params['Gamma']):g}, phase t/T = {t / period - start:.2f}")
-        return image, arrows, title
-
-    FuncAnimation(fig, draw, frames=len(data)).save(out_gif, writer=PillowWriter(fps=8))
-    plt.close(fig)
-    return out_gif
-
-
-def _plot_amplitude(path: Path, sides: dict[str, list[dict[str, Any]]],
-                    onsets: dict[str, dict[str, float]]) -> None:
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for side, rows in sides.items():
-        ax.semilogy([r["Gamma"] for r in rows], [r["A"] for r in rows], "o-", label=side)
-    styles = {"averaged m=1": ("C2", "--"), "floquet m=1": ("C3", "--"),
-              "averaged m=2": ("C2", ":"), "floquet m=2": ("C3", ":")}
-    for key, (color, style) in styles.items():
-        ax.axvline(onsets[key]["gamma_c"], color=color, ls=style,
-                   label=f"{key}: {onsets[key]['gamma_c']:.3f}")
-    ax.axvline(PAPER_GAMMA_C, color="k", lw=0.8, label=f"paper {PAPER_GAMMA_C}")
-    ax.set_xlabel("Gamma")
-    ax.set_ylabel("A = max |psi| of the mean mass flux")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
 def _floquet_curves(params: dict[str, Any], gammas: np.ndarray) -> dict[int, np.ndarray]:
-    from pyanalysis.theory import floquet_peak
-
     return {m: np.array([floquet_peak(float(g), _model(params, m)).value for g in gammas])
             for m in (1, 2)}
-
-
-def _plot_growth(path: Path, sides: dict[str, list[dict[str, Any]]], gammas: np.ndarray,
-                 floquet: dict[int, np.ndarray]) -> None:
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for side, rows in sides.items():
-        ok = [r for r in rows if r["growth_exponent"] is not None]
-        ax.errorbar([r["Gamma"] for r in ok], [r["growth_exponent"] for r in ok],
-                    yerr=[r["growth_stderr"] or 0 for r in ok], fmt="o", capsize=2,
-                    label=f"simulation, {side}")
-    for m, values in floquet.items():
-        ax.plot(gammas, values, "-" if m == 1 else ":", label=f"Floquet, m = {m} (max over q)")
-    ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel("Gamma")
-    ax.set_ylabel("growth exponent per unit time")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def _plot_wavenumber(path: Path, sides: dict[str, list[dict[str, Any]]], params: dict[str, Any],
-                     gammas: np.ndarray) -> None:
-    import matplotlib.pyplot as plt
-
-    from pyanalysis.theory import sigma_m
-
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for side, rows in sides.items():
-        ok = [r for r in rows if r["q_rolls"] is not None]
-        ax.plot([r["Gamma"] for r in ok], [r["q_rolls"] for r in ok], "o", label=f"rolls, {side}")
-    qm = [sigma_m(float(g), _model(params, 1)).q for g in gammas]
-    ax.plot(gammas, qm, "-", label="q_m (averaged theory, m = 1)")
-    ax.axhline(2 * math.pi / float(params["L"]), color="k", lw=0.6, ls="--", label="2 pi/L")
-    ax.set_xlabel("Gamma")
-    ax.set_ylabel("wavenumber")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def _fmt(value: Any, spec: str = ".3g") -> str:
@@ -315,10 +203,8 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
     Path
         The report.
     """
-    from pyanalysis.onset_search import bifurcation_fit
-
     rundir = Path(rundir)
-    cases, onset_runs = collect(rundir)
+    cases, failed, onset_runs = collect(rundir)
     if not cases:
         raise ParameterError("RUNDIR", str(rundir), "a folder with finished sweep cases")
     params = _params_of(cases[0]["case"])
@@ -327,9 +213,10 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
     all_g = [c["Gamma"] for c in cases]
     gammas = np.linspace(max(1.01, min(all_g)), min(3.2, max(all_g)), 41)
     floquet = _floquet_curves(params, gammas)
-    _plot_amplitude(rundir / "amplitude.png", sides, theory)
-    _plot_growth(rundir / "growth.png", sides, gammas, floquet)
-    _plot_wavenumber(rundir / "wavenumber.png", sides, params, gammas)
+    plot_amplitude(rundir / "amplitude.png", sides, theory)
+    plot_growth(rundir / "growth.png", sides, gammas, floquet)
+    plot_wavenumber(rundir / "wavenumber.png", sides, float(params["L"]),
+                    lambda m: _model(params, m), gammas)
     gif = None
     if animate != "":
         first = next(iter(sides.values()))
@@ -384,8 +271,12 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
     md += _comparison(sides, theory, gammas, floquet, onset_runs)
     for side, rows in sides.items():
         md += ["", f"## Sweep, side walls {side}", ""] + _sweep_table(rows)
+    if failed:
+        md += ["", "## Failed cases", "", f"{len(failed)} case(s) failed and are left out above:",
+               "", "| sweep | case | reason |", "|---|---|---|"]
+        md += [f"| {f['sweep']} | {f['case']} | {f['reason']} |" for f in failed]
     path = rundir / "report.md"
-    path.write_text("\n".join(md) + "\n")
+    write_text(path, "\n".join(md) + "\n")
     return path
 
 
@@ -417,7 +308,8 @@ def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[s
                        key=lambda r: r["growth_exponent"])
             sign = "negative" if best["growth_exponent"] < 0 else "non-negative"
             lines.append(f"- {side}: the growth exponent keeps one sign ({sign}) over the sweep; "
-                         f"largest {best['growth_exponent']:.2e} +- {best['growth_stderr']:.1e} "
+                         f"largest {best['growth_exponent']:.2e} +- "
+                         f"{_fmt(best['growth_stderr'], '.1e')} "
                          f"at Gamma = {best['Gamma']:.2f}; no onset from the sweep.")
         elif crossing is not None:
             lines.append(f"- {side}: the exponent changes sign at Gamma = {crossing:.3f}, "
@@ -427,8 +319,8 @@ def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[s
         fq = float(np.interp(top["Gamma"], gammas, floquet[m]))
         if top["growth_exponent"] is not None:
             lines.append(f"- {side}: at Gamma = {top['Gamma']:.2f} the simulated exponent is "
-                         f"{top['growth_exponent']:.2e} +- {top['growth_stderr']:.1e}, Floquet "
-                         f"(m = {m}, max over q) {fq:.2e}.")
+                         f"{top['growth_exponent']:.2e} +- {_fmt(top['growth_stderr'], '.1e')}, "
+                         f"Floquet (m = {m}, max over q) {fq:.2e}.")
         rolls = [r for r in rows if r["q_rolls"]]
         largest = max(max(r["A"] for r in other) for other in sides.values())
         if max(r["A"] for r in rows) < 1e-2 * largest:

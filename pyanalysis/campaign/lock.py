@@ -1,0 +1,64 @@
+"""One campaign at a time in a folder: an advisory lock on ``.campaign.lock``.
+
+Two drivers in one folder would stop each other's solvers and record each
+other's cases as failed.  The lock is the kernel's (``flock``), so it goes
+with the process that holds it however that ends, kill -9 included; within
+one process it may be taken again (an onset search runs its rounds in the
+folder that it holds).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import logging
+import os
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+from pyanalysis.errors import ParameterError
+
+__all__ = ["LOCK_FILE", "campaign_lock"]
+
+logger = logging.getLogger(__name__)
+
+LOCK_FILE = ".campaign.lock"
+
+_held: dict[Path, list[int]] = {}  # folder -> [file descriptor, depth]
+_guard = threading.Lock()
+
+
+@contextlib.contextmanager
+def campaign_lock(out: Path) -> Iterator[None]:
+    """Hold the lock of campaign folder ``out`` (an existing folder) while in the block.
+
+    Raises
+    ------
+    ParameterError
+        If another process holds it: nothing is written then.
+    """
+    key = Path(out).resolve()
+    with _guard:
+        if key in _held:
+            _held[key][1] += 1
+        else:
+            fd = os.open(key / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
+                os.close(fd)
+                raise ParameterError("out", str(out), "a folder that no other campaign is using",
+                                     f"process {holder} is running a campaign in it") from None
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+            _held[key] = [fd, 1]
+    try:
+        yield
+    finally:
+        with _guard:
+            _held[key][1] -= 1
+            if _held[key][1] == 0:
+                fcntl.flock(_held[key][0], fcntl.LOCK_UN)
+                os.close(_held.pop(key)[0])

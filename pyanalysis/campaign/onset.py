@@ -1,0 +1,117 @@
+"""The simulated onset: :class:`pyanalysis.onset_search.OnsetSearch` driving campaigns.
+
+Each round's drive values run as a campaign in one folder (so the search
+resumes like a sweep); the growth exponent of each case is what the search
+is told.  An exponent that could not be fitted with an error bar (a failed
+case, or a run too short to fit one) is recorded as no result, which ends
+the search without a conclusion.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from pyanalysis import jsonout
+from pyanalysis.campaign.lock import campaign_lock
+from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, plan_cases
+from pyanalysis.campaign.run import run_campaign
+from pyanalysis.errors import ParameterError, check_integer
+from pyanalysis.foam.case import check_case_path
+from pyanalysis.foam.executors import Executor
+from pyanalysis.measures.sweep import measure_case
+from pyanalysis.onset_search import OnsetSearch, bifurcation_fit
+from pyanalysis.seeding import Seed
+
+__all__ = ["ONSET_FILE", "growth_exponent", "run_onset_search"]
+
+logger = logging.getLogger(__name__)
+
+#: The result of an onset search, in its folder.
+ONSET_FILE = "onset.json"
+
+
+def growth_exponent(row: Mapping[str, Any] | None) -> float:
+    """The growth exponent of a case's row, NaN unless it was fitted with an error bar."""
+    measures = (row or {}).get("measures") or {}
+    exponent, stderr = measures.get("growth_exponent"), measures.get("growth_stderr")
+    if (row or {}).get("status") != "done" or exponent is None or stderr is None:
+        return math.nan
+    return float(exponent)
+
+
+def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: float,
+                     tolerance: float, out: str | Path, workers: int = 1, processes: int = 1,
+                     initial: int = 3, progress: bool = False, remeasure: bool = False,
+                     max_cases: int = MAX_CASES, max_cells: int = MAX_CELLS,
+                     executor: Executor | None = None) -> dict[str, Any]:
+    """Bracket and bisect the Gamma at which the seeded mode's growth exponent turns positive.
+
+    Writes and returns the content of ``out/onset.json``: the estimate,
+    every sample, the runs and cell-steps it cost, and the character of the
+    bifurcation fitted to the A of the cases run
+    (:func:`pyanalysis.onset_search.bifurcation_fit`, given four or more).
+    ``remeasure`` measures cases run before again (see
+    :func:`pyanalysis.campaign.run.run_campaign`).
+
+    Raises
+    ------
+    ParameterError
+        Before anything is written, for a search whose first round alone
+        exceeds ``max_cases`` cases, or any bad parameter.
+    """
+    initial = check_integer("initial", initial, 2)
+    if initial > max_cases:
+        raise ParameterError("initial", initial, f"at most max_cases = {max_cases}",
+                             "raise the limit on cases to run more")
+    fixed = dict(fixed)
+    search = OnsetSearch(low, high, tolerance, workers=workers, initial=initial)
+    # The first round's plan checks every parameter before the folder is made.
+    plan_cases({"Gamma": [low, high]}, fixed, seed, max_cells=max_cells)
+    out = jsonout.output_folder(check_case_path(out, "out"), "out")
+    rows: dict[str, Any] = {}
+    interrupted = False
+    with campaign_lock(out):
+        while not search.done:
+            gammas = search.propose()
+            specs = plan_cases({"Gamma": gammas}, fixed, seed, max_cases=max_cases,
+                               max_cells=max_cells)
+            summary = run_campaign(specs, out, measure_case, workers=workers,
+                                   processes=processes, executor=executor, progress=progress,
+                                   description={"onset_search": True, "fixed": fixed,
+                                                "seed": seed.as_dict()},
+                                   remeasure=remeasure, max_cases=max_cases,
+                                   max_cells=max_cells)
+            rows |= summary.rows
+            if summary.interrupted:
+                interrupted = True
+                break
+            for g, spec in zip(gammas, specs):
+                search.record(g, growth_exponent(summary.rows[spec.name]))
+        estimate = search.result() if search.done else None
+        done = [r["measures"] for r in rows.values() if r and r.get("status") == "done"]
+        amplitudes = sorted((m["Gamma"], m["A"]) for m in done)
+        character = None
+        if len(amplitudes) >= 4 and estimate is not None and estimate.found:
+            character = bifurcation_fit([a for a, _ in amplitudes], [b for _, b in amplitudes],
+                                        gamma_c=estimate.gamma_c).description
+        result = {
+            "sideWalls": fixed.get("sideWalls"), "range": [low, high], "tolerance": tolerance,
+            "fixed": fixed, "seed": seed.as_dict(), "interrupted": interrupted,
+            "found": bool(estimate and estimate.found),
+            "complete": bool(estimate and not search.failed),
+            "gamma_c": estimate.gamma_c if estimate else None,
+            "bracket": list(estimate.bracket) if estimate else None,
+            "message": estimate.message if estimate else "interrupted: run again to resume",
+            "samples": [[g, e, next((m["growth_stderr"] for m in done if m["Gamma"] == g), None)]
+                        for g, e in (estimate.samples if estimate else ())],
+            "evaluations": len(rows),
+            "cell_steps": sum(m["cell_steps"] for m in done),
+            "amplitudes": amplitudes,
+            "character": character,
+        }
+        jsonout.write(out / ONSET_FILE, result)
+    return result

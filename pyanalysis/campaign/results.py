@@ -1,0 +1,126 @@
+"""A campaign folder's records: its results table and a manifest beside each case.
+
+``results.json`` holds one row per settled case (its status, what it varies,
+its measures or why it failed) and what the campaign was asked to do;
+``results.csv`` holds the rows' scalar columns for spreadsheets.  Both are
+rewritten atomically after every case.  ``<case>.json`` beside each case
+folder records how it was made (every parameter, the seed, the solver build,
+the project's revision, the command line), so that a folder cannot be taken
+for another campaign's case.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import logging
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from pyanalysis import jsonout
+from pyanalysis.campaign.plan import CaseSpec
+from pyanalysis.campaign.provenance import revision, solver_build
+from pyanalysis.errors import ParameterError
+from pyanalysis.foam.parameters import CaseParameters
+
+__all__ = [
+    "RESULTS",
+    "RESULTS_CSV",
+    "STATUSES",
+    "read_results",
+    "write_results",
+    "manifest_path",
+    "write_manifest",
+    "check_manifest",
+]
+
+logger = logging.getLogger(__name__)
+
+#: The results table of a campaign folder, and its scalar columns.
+RESULTS = "results.json"
+RESULTS_CSV = "results.csv"
+#: A settled case's status.
+STATUSES = ("done", "failed")
+
+
+def plain(obj: Any) -> Any:
+    """``obj`` as the JSON values it is written as (NaN as None, tuples as lists)."""
+    return json.loads(jsonout.dumps(obj))
+
+
+def read_results(out: str | Path) -> dict[str, Any]:
+    """The results table of a campaign folder (empty if none yet).
+
+    Raises
+    ------
+    ParameterError
+        If the table is not whole JSON (a file cut short by hand): deleting
+        it rebuilds it from the case folders.
+    """
+    path = Path(out) / RESULTS
+    if not path.is_file():
+        return {"cases": {}}
+    try:
+        table = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError("results", str(path), "a whole results table",
+                             f"it is not valid JSON ({exc}); "
+                             "delete it to rebuild it from the case folders") from None
+    if not isinstance(table, dict) or not isinstance(table.get("cases"), dict):
+        raise ParameterError("results", str(path), "a results table with its 'cases'",
+                             "delete it to rebuild it from the case folders")
+    return table
+
+
+def write_results(out: Path, table: dict[str, Any]) -> None:
+    """The table as JSON, and its scalar columns as CSV; both replaced atomically."""
+    jsonout.write(out / RESULTS, table)
+    rows = []
+    for name, row in table["cases"].items():
+        flat = {"case": name, "status": row.get("status"), "reason": row.get("reason", "")}
+        flat |= dict(row.get("point", {}))
+        flat |= {k: v for k, v in (row.get("measures") or {}).items()
+                 if isinstance(v, (int, float, str, bool)) or v is None}
+        rows.append(flat)
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(dict.fromkeys(k for r in rows for k in r)))
+    writer.writeheader()
+    writer.writerows(plain(rows))
+    jsonout.write_text(out / RESULTS_CSV, buffer.getvalue())
+
+
+def manifest_path(out: Path, name: str) -> Path:
+    """The manifest of case ``name`` in campaign folder ``out``."""
+    return out / f"{name}.json"
+
+
+def write_manifest(out: Path, spec: CaseSpec, params: CaseParameters,
+                   command: Sequence[str]) -> None:
+    """Record how the case of ``spec`` was made, beside its folder."""
+    jsonout.write(manifest_path(out, spec.name), {
+        "case": spec.name,
+        "point": spec.point,
+        "set": spec.params,
+        "parameters": params.entries(),
+        "seed": spec.seed.as_dict() if spec.seed else None,
+        "solver": solver_build(),
+        "revision": revision(),
+        "command": list(command),
+        "made": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    })
+
+
+def check_manifest(out: Path, spec: CaseSpec) -> None:
+    """Refuse a case folder that was made with other parameters or another seed."""
+    path = manifest_path(out, spec.name)
+    try:
+        old = json.loads(path.read_text()) if path.is_file() else {}
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        old = {}
+    seed = spec.seed.as_dict() if spec.seed else None
+    if old.get("set") != plain(spec.params) or old.get("seed") != plain(seed):
+        raise ParameterError("out", str(out), "a new folder, or the same campaign's",
+                             f"{out / spec.name} was made with other parameters or seed")

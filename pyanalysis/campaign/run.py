@@ -1,0 +1,326 @@
+"""Run a campaign: make its cases, run them through the one runner, record each outcome.
+
+A campaign folder holds one case folder per :class:`~pyanalysis.campaign.plan.CaseSpec`,
+its manifest beside it and the results table
+(:mod:`pyanalysis.campaign.results`).  :func:`run_campaign` runs the cases
+``workers`` at a time through :func:`pyanalysis.foam.runner.run_case` and
+hands each finished one to the caller's ``measure``.  Only one campaign runs
+in a folder at a time (:mod:`pyanalysis.campaign.lock`).
+
+Running a campaign again in the same folder resumes it: a case that the
+table records as settled (done or failed) is skipped; a case whose run was
+cut short continues from its last whole write; a case never started is made.
+A case is made in a hidden folder and renamed when whole, so a failure while
+making it leaves nothing that a rerun would take for the case.
+"""
+
+from __future__ import annotations
+
+import logging
+import shutil
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pyanalysis.campaign.lock import campaign_lock
+from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, CaseSpec, check_size
+from pyanalysis.campaign.results import (
+    STATUSES,
+    check_manifest,
+    read_results,
+    write_manifest,
+    write_results,
+)
+from pyanalysis.errors import ParameterError, check_integer
+from pyanalysis.foam.case import check_case_path, make_case
+from pyanalysis.foam.environment import require_solver
+from pyanalysis.foam.executors import Executor, LocalExecutor
+from pyanalysis.foam.fields import write_internal_field
+from pyanalysis.foam.parameters import CaseParameters
+from pyanalysis.foam.runner import CaseFailed, allrun_wall_time, reached_last_write, run_case
+from pyanalysis.jsonout import output_folder
+from pyanalysis.seeding import seed_values
+
+__all__ = ["Measure", "NOT_MEASURABLE", "CampaignSummary", "prepare_case", "run_campaign"]
+
+logger = logging.getLogger(__name__)
+
+#: ``measure(case folder, spec) -> dict`` of JSON-ready measures of a run.
+Measure = Callable[[Path, CaseSpec], dict[str, Any]]
+#: The failure of a case that ran but could not be measured.
+NOT_MEASURABLE = "not measurable"
+_MAKING = ".making-"
+# The fields of a row that measuring sets
+_OUTCOME = ("status", "measures", "failure", "reason", "log")
+
+
+@dataclass
+class CampaignSummary:
+    """What a call of :func:`run_campaign` did.
+
+    Attributes
+    ----------
+    done, failed, skipped : list of str
+        Case names that finished, that failed, and that an earlier run had
+        already settled (done or failed).
+    interrupted : bool
+        Whether the campaign was stopped (SIGINT or SIGTERM) before the end.
+    wall_time : float
+        Seconds.
+    rows : dict
+        The table's rows of the cases asked for, by name.
+    """
+
+    done: list[str] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    interrupted: bool = False
+    wall_time: float = 0.0
+    rows: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def line(self) -> str:
+        """The summary line."""
+        state = "interrupted" if self.interrupted else "finished"
+        return (f"{state}: {len(self.done)} done, {len(self.failed)} failed, "
+                f"{len(self.skipped)} already settled, of {len(self.rows)} case(s) "
+                f"in {self.wall_time:.0f} s")
+
+
+def prepare_case(out: Path, spec: CaseSpec, params: CaseParameters,
+                 command: Sequence[str]) -> Path:
+    """Make the case of ``spec`` under ``out`` with its seed and manifest, or check an existing one.
+
+    Raises
+    ------
+    ParameterError
+        If the folder exists but its manifest records other parameters: the
+        campaign folder belongs to a different campaign.
+    """
+    case = out / spec.name
+    if case.exists():
+        check_manifest(out, spec)
+        return case
+    making = out / f"{_MAKING}{spec.name}"
+    if making.exists():
+        shutil.rmtree(making)
+    make_case(making, **spec.params)
+    if spec.seed is not None:
+        values = seed_values(spec.seed, params.nx, params.nz, params.width, params.height,
+                             params.rho0, params.ny if params.three_d else 1)
+        write_internal_field(making, spec.seed.field, values)
+        logger.info("seeded %s: %s", spec.name, spec.seed)
+    write_manifest(out, spec, params, command)
+    making.rename(case)
+    return case
+
+
+def _measured(case: Path, spec: CaseSpec, measure: Measure) -> dict[str, Any]:
+    """The row's fields from measuring a finished run: done, or not measurable."""
+    try:
+        return {"status": "done", "measures": measure(case, spec)}
+    except Exception as exc:  # whatever the files hold, the case's failure, not the campaign's
+        logger.debug("measuring %s failed", spec.name, exc_info=True)
+        return {"status": "failed", "failure": NOT_MEASURABLE, "reason": f"{NOT_MEASURABLE}: {exc}"}
+
+
+class _Interrupted(Exception):
+    pass
+
+
+def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *,
+                 workers: int = 1, processes: int = 1, executor: Executor | None = None,
+                 timeout: float | None = None, progress: bool = True,
+                 command: Sequence[str] | None = None,
+                 description: Mapping[str, Any] | None = None, remeasure: bool = False,
+                 measure_failed: Measure | None = None, max_cases: int = MAX_CASES,
+                 max_cells: int = MAX_CELLS) -> CampaignSummary:
+    """Run the cases of a campaign, ``workers`` at a time, and record each outcome.
+
+    Parameters
+    ----------
+    specs : iterable of CaseSpec
+        The plan (e.g. :func:`pyanalysis.campaign.plan.plan_cases`).
+    out : path
+        The campaign folder (made if missing).
+    measure : callable
+        ``measure(case, spec) -> dict`` of JSON-ready measures of a finished case.
+    workers : int
+        Cases run at once.
+    processes : int
+        MPI ranks per case.
+    executor : Executor, optional
+        Where the cases run; this machine by default.
+    timeout : float, optional
+        Seconds after which a case is stopped and recorded as failed.
+    progress : bool
+        Show the tqdm bar (cases done, running, failed, and time left).
+    command : sequence of str, optional
+        The command line for the manifests; ``sys.argv`` by default.
+    description : mapping, optional
+        Stored in the table as ``campaign`` (what was asked for).
+    remeasure : bool
+        Measure the cases recorded as done (or not measurable) again from
+        their files, without running them; a case whose last write is gone
+        runs again from its last whole write instead.
+    measure_failed : callable, optional
+        Measures of a failed run's partial output, kept in its row.
+    max_cases, max_cells : int
+        Limits of the plan (:func:`pyanalysis.campaign.plan.check_size`).
+
+    Returns
+    -------
+    CampaignSummary
+
+    Raises
+    ------
+    ParameterError
+        Before anything is written: for a case out of range, a plan over the
+        limits, more MPI ranks than the executor has slots, an output folder
+        that cannot be used, or one that another campaign holds.
+
+    Notes
+    -----
+    A case whose run fails (the solver's fatal error, e.g. ``rho <= 0``) or
+    whose measuring raises is recorded with status ``failed`` and its reason;
+    the other cases go on.  SIGINT and SIGTERM stop the running cases'
+    processes, write the table and return with ``interrupted`` set.
+    """
+    require_solver()
+    workers = check_integer("workers", workers, 1)
+    processes = check_integer("processes", processes, 1)
+    executor = executor or LocalExecutor()
+    if processes > executor.slots:
+        raise ParameterError("processes", processes, f"at most {executor.slots}",
+                             "the cores that one case may use here")
+    specs = list(specs)
+    params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells)))
+    out = output_folder(check_case_path(out, "out"), "out").resolve()
+    with campaign_lock(out):
+        return _Campaign(specs, params, out, measure, workers, processes, executor, timeout,
+                         list(command if command is not None else sys.argv),
+                         measure_failed).run(description, remeasure, progress)
+
+
+class _Campaign:
+    """One call of :func:`run_campaign`: its table, its cases in flight, its summary."""
+
+    def __init__(self, specs: list[CaseSpec], params: dict[str, CaseParameters], out: Path,
+                 measure: Measure, workers: int, processes: int, executor: Executor,
+                 timeout: float | None, command: list[str],
+                 measure_failed: Measure | None) -> None:
+        self.specs, self.params, self.out = specs, params, out
+        self.measure, self.measure_failed = measure, measure_failed
+        self.workers, self.processes, self.executor = workers, processes, executor
+        self.timeout, self.command = timeout, command
+        self.table = read_results(out)
+        self.summary = CampaignSummary()
+        self.stop = threading.Event()
+        self.reached: dict[str, float] = {}
+
+    def _settle(self, description: Mapping[str, Any] | None,
+                remeasure: bool) -> list[tuple[CaseSpec, Path]]:
+        """Skip or remeasure the settled cases; make the others; return those to run."""
+        if description is not None:
+            self.table["campaign"] = dict(description) | {"command": self.command}
+        todo = []
+        for spec in self.specs:
+            case = self.out / spec.name
+            row = self.table["cases"].get(spec.name)
+            if row:
+                check_manifest(self.out, spec)
+            settled = bool(row) and row.get("status") in STATUSES
+            again = remeasure and settled and (row["status"] == "done"
+                                               or row.get("failure") == NOT_MEASURABLE)
+            if again and reached_last_write(case):
+                kept = {k: v for k, v in row.items() if k not in _OUTCOME}
+                self.table["cases"][spec.name] = row = kept | _measured(case, spec, self.measure)
+                (self.summary.skipped if row["status"] == "done" else self.summary.failed
+                 ).append(spec.name)
+            elif settled and not again:
+                self.summary.skipped.append(spec.name)
+            else:
+                todo.append((spec, prepare_case(self.out, spec, self.params[spec.name],
+                                                self.command)))
+        write_results(self.out, self.table)
+        return todo
+
+    def _job(self, spec: CaseSpec, case: Path) -> dict[str, Any]:
+        def report(t: float) -> None:
+            self.reached[spec.name] = t
+
+        row: dict[str, Any] = {"point": spec.point, "case": str(case)}
+        try:
+            run_case(case, self.processes, resume=True, timeout=self.timeout,
+                     executor=self.executor, progress=report, stop=self.stop)
+        except CaseFailed as exc:
+            row |= {"status": "failed", "failure": exc.kind, "reason": exc.reason,
+                    "log": str(exc.log) if exc.log else None}
+            if self.measure_failed is not None:
+                row |= {"measures": _measured(case, spec, self.measure_failed).get("measures")}
+        else:
+            row |= _measured(case, spec, self.measure)
+        finally:
+            self.reached.pop(spec.name, None)
+        return row | {"allrun_wall_time_s": allrun_wall_time(case)}
+
+    def run(self, description: Mapping[str, Any] | None, remeasure: bool,
+            progress: bool) -> CampaignSummary:
+        from tqdm import tqdm
+
+        started = time.perf_counter()
+        todo = self._settle(description, remeasure)
+        ends = {spec.name: self.params[spec.name].end_time for spec, _ in todo}
+        total = sum(ends.values())
+        finished_time = 0.0
+
+        def on_signal(signum: int, frame: Any) -> None:
+            raise _Interrupted
+
+        in_main = threading.current_thread() is threading.main_thread()
+        previous = ({s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+                    if in_main else {})
+        pool = ThreadPoolExecutor(max_workers=self.workers)
+        bar = tqdm(total=round(total, 3), unit="t", disable=not progress, dynamic_ncols=True,
+                   bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
+        summary = self.summary
+        try:
+            futures: dict[Future[dict[str, Any]], str] = {
+                pool.submit(self._job, spec, case): spec.name for spec, case in todo}
+            pending = set(futures)
+            while pending:
+                finished, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    name = futures[f]
+                    row = f.result()
+                    self.table["cases"][name] = row
+                    (summary.done if row["status"] == "done" else summary.failed).append(name)
+                    if row["status"] == "failed":
+                        logger.warning("case %s failed: %s", name, row.get("reason"))
+                    finished_time += ends[name]
+                    write_results(self.out, self.table)
+                bar.set_description_str(f"{len(summary.done)} done, {len(self.reached)} running, "
+                                        f"{len(summary.failed)} failed of {len(todo)}")
+                bar.n = round(min(total, finished_time + sum(self.reached.values())), 3)
+                bar.refresh()
+        except (_Interrupted, KeyboardInterrupt):
+            summary.interrupted = True
+            logger.warning("interrupted: running cases stopped; run again to resume")
+        finally:
+            # Stops what still runs: after an interruption, or an error here.
+            self.stop.set()
+            pool.shutdown(wait=True, cancel_futures=True)
+            bar.close()
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+            write_results(self.out, self.table)
+        summary.wall_time = time.perf_counter() - started
+        summary.rows = {s.name: self.table["cases"].get(s.name) for s in self.specs}
+        logger.info(summary.line)
+        return summary

@@ -1,0 +1,156 @@
+"""The function objects' tables under ``postProcessing/``, at full precision.
+
+Each function object writes ``postProcessing/<name>/<start time>/<file>``,
+one folder per start of the solver: a run that was continued from a written
+time has two or more, which overlap from that time on.  :func:`read_table`
+stitches them into one table (the later start replaces the overlap); the
+readers of the template's function objects are built on it.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pyanalysis.foam.fields import NUMBER
+
+__all__ = [
+    "TableError",
+    "TimeSeries",
+    "read_table",
+    "read_probes",
+    "read_total_mass",
+    "read_extrema",
+]
+
+logger = logging.getLogger(__name__)
+
+_PARENTHESES = re.compile(r"[()]")
+
+
+class TableError(ValueError):
+    """A function-object table that is not a table of numbers (named, with its line)."""
+
+
+@dataclass(frozen=True)
+class TimeSeries:
+    """Values sampled in time.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+    values : ndarray, shape (n, ...)
+        For probes ``(n, probes)`` for a scalar, ``(n, probes, 3)`` for a vector.
+    locations : ndarray, shape (probes, 3), or empty
+    """
+
+    time: NDArray[np.float64]
+    values: NDArray[np.float64]
+    locations: NDArray[np.float64]
+
+
+def _files(case: Path, name: str, file: str) -> list[Path]:
+    """The files of a function object, one per start of the solver, in time order."""
+    folder = case / "postProcessing" / name
+    files = [d / file for d in folder.iterdir() if (d / file).is_file()] if folder.is_dir() else []
+    if not files:
+        raise FileNotFoundError(f"no {name}/*/{file} under {case / 'postProcessing'}")
+    return sorted(files, key=lambda f: float(f.parent.name))
+
+
+def _rows(path: Path, header: list[str]) -> NDArray[np.float64] | None:
+    """The data rows of one file (vectors flattened); its comment lines go to ``header``."""
+    rows: list[list[float]] = []
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        if line.startswith("#"):
+            header.append(line)
+            continue
+        if not line.strip():
+            continue
+        try:
+            row = [float(x) for x in _PARENTHESES.sub(" ", line).split()]
+        except ValueError:
+            raise TableError(f"{path}: line {number} is not a row of numbers") from None
+        if rows and len(row) != len(rows[0]):
+            raise TableError(f"{path}: line {number} has {len(row)} numbers, "
+                             f"the rows before {len(rows[0])}")
+        rows.append(row)
+    return np.array(rows) if rows else None
+
+
+def read_table(case: str | Path, name: str, file: str) -> tuple[NDArray[np.float64], list[str]]:
+    """The rows of function object ``name``'s ``file``, over every start of the solver.
+
+    Returns
+    -------
+    table, header
+        One row per sample, time first (a vector's components in line), and
+        the comment lines of every file.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the function object wrote no such file.
+    TableError
+        For a line that is not a row of numbers, or no rows at all.
+    """
+    files = _files(Path(case), name, file)
+    blocks: list[NDArray[np.float64]] = []
+    header: list[str] = []
+    for f in files:
+        table = _rows(f, header)
+        if table is None:
+            continue
+        if blocks:
+            # A restart rewrites from its start time on.
+            blocks[-1] = blocks[-1][blocks[-1][:, 0] < table[0, 0]]
+        blocks.append(table)
+    if not blocks:
+        raise TableError(f"no data rows in {', '.join(map(str, files))}")
+    return np.concatenate(blocks), header
+
+
+def read_probes(case: str | Path, field: str, function_object: str = "probes") -> TimeSeries:
+    """The samples of ``field`` by a probes function object.
+
+    Parameters
+    ----------
+    case : path
+        The case (or run) folder.
+    field : str
+        ``U``, ``rho`` or ``p``.
+    function_object : str
+        The function object's name: ``probes`` (three fixed points) or
+        ``modeProbes`` (the line across the box at mid-height).
+
+    Returns
+    -------
+    TimeSeries
+        ``values`` of shape ``(n, probes)`` for a scalar field and
+        ``(n, probes, 3)`` for a vector field.
+    """
+    table, header = read_table(case, function_object, field)
+    locations = np.array([[float(x) for x in NUMBER.findall(line.split("(", 1)[1])]
+                          for line in header if line.startswith("# Probe ") and "(" in line])
+    n_probes = len({tuple(loc) for loc in locations}) if len(locations) else table.shape[1] - 1
+    values = table[:, 1:]
+    if values.shape[1] == 3 * n_probes:
+        values = values.reshape(len(table), n_probes, 3)
+    return TimeSeries(table[:, 0], values, locations[:n_probes])
+
+
+def read_total_mass(case: str | Path) -> TimeSeries:
+    """The integral of rho over the box at every step (``totalMass``), full precision."""
+    table, _ = read_table(case, "totalMass", "volFieldValue.dat")
+    return TimeSeries(table[:, 0], table[:, 1], np.empty((0, 3)))
+
+
+def read_extrema(case: str | Path) -> NDArray[np.float64]:
+    """Rows (time, min|U|, max|U|, min rho, max rho) of the ``extrema`` function object."""
+    table, _ = read_table(case, "extrema", "fieldMinMax.dat")
+    return table
