@@ -18,16 +18,14 @@ two minutes, most of it the 500-period run.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import shutil
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
-
-from pyanalysis.extremes import EXTREME_CASES, run_extreme
-from pyanalysis.study import provenance
+from pyanalysis import jsonout
+from pyanalysis.campaign.provenance import provenance
+from pyanalysis.extremes import EXTREME_CASES, run_extremes
 
 
 def _fmt(x: float | None, spec: str) -> str:
@@ -42,9 +40,8 @@ def main() -> int:
     cases = args.out / "cases"
     if cases.exists():
         shutil.rmtree(cases)
-    rows = {}
-    for name in tqdm(EXTREME_CASES, desc="extremes", disable=not sys.stderr.isatty()):
-        rows[name] = run_extreme(name, cases, timeout=args.timeout)
+    rows = run_extremes(list(EXTREME_CASES), cases, timeout=args.timeout,
+                        progress=sys.stderr.isatty())
     meta = provenance()
     lines = ["| case | changed from the convection scene | outcome | periods run | wall s | "
              "rho min | rho max | max abs U | mass deviation | growth | detail |",
@@ -59,17 +56,11 @@ def main() -> int:
                      f"{o.detail[:160]} |")
     header = (f"# Stability at the extremes\n\n{meta['date']}, {meta['machine']}, commit "
               f"{meta['commit']}; timeout {args.timeout:g} s per case.\n\n")
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "extremes.md").write_text(header + "\n".join(lines) + "\n")
-    def finite(x: float) -> float | None:
-        return x if math.isfinite(x) else None
-
-    (args.out / "extremes.json").write_text(json.dumps(
-        {"meta": meta, "cases": {n: {"kind": o.kind, "detail": o.detail,
-                                     "periods": finite(o.periods), "wall_s": o.wall_s,
-                                     **{k: finite(v) for k, v in o.measures.items()}}
-                                 for n, o in rows.items()}},
-        indent=1, allow_nan=False) + "\n")
+    jsonout.write_text(args.out / "extremes.md", header + "\n".join(lines) + "\n")
+    jsonout.write(args.out / "extremes.json",
+                  {"meta": meta, "cases": {n: {"kind": o.kind, "detail": o.detail,
+                                               "periods": o.periods, "wall_s": o.wall_s,
+                                               **o.measures} for n, o in rows.items()}})
     print(header + "\n".join(lines))
     return int(any(o.kind in ("unbounded", "hang") for o in rows.values()))
 

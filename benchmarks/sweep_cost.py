@@ -1,7 +1,7 @@
 """Cost of the simulated onset: bisection against a uniform sweep, and 2-worker efficiency.
 
 Physics: the onset Gamma_c is where the growth exponent of a seeded,
-x-antisymmetric density perturbation changes sign (pyanalysis.sweep).  A
+x-antisymmetric density perturbation changes sign (pyanalysis.campaign.onset).  A
 uniform sweep needs every point of a 0.01 grid to place it to +-0.01; the
 onset search brackets it on a coarse grid and bisects, so its cost grows with
 log2(range/tolerance).  Both run here, on the same machine in one process,
@@ -29,16 +29,16 @@ import time
 from pathlib import Path
 
 from pyanalysis import jsonout
-from pyanalysis.seeding import Seed
-from pyanalysis.sweep import (
-    parse_mesh,
-    parse_value,
-    parse_values,
+from pyanalysis.campaign import (
+    case_settings,
     plan_cases,
     read_results,
+    run_campaign,
     run_onset_search,
-    run_sweep,
 )
+from pyanalysis.campaign.plan import parse_mesh, parse_value, parse_values
+from pyanalysis.measures.sweep import measure_case
+from pyanalysis.seeding import Seed
 
 logger = logging.getLogger(__name__)
 
@@ -73,15 +73,11 @@ def main() -> None:
     args = parser.parse_args()
     logging.basicConfig(level=logging.WARNING)
 
-    nx, nz = parse_mesh(args.mesh)
     low, high = (float(v) for v in args.gamma_range.split(":"))
-    write_every = max(1, round(args.periods / 8))
-    fixed = {"nx": nx, "nz": nz, "periods": args.periods, "writeEvery": write_every,
-             "averageFrom": write_every * max(1, round(args.periods / (3 * write_every))),
-             "sideWalls": args.sides}
-    for item in args.set:
-        name, _, value = item.partition("=")
-        fixed[name] = parse_value(value)
+    settings = {name: parse_value(value) for name, _, value in
+                (item.partition("=") for item in args.set)}
+    fixed = case_settings(periods=args.periods, mesh=parse_mesh(args.mesh),
+                          settings=settings | {"sideWalls": args.sides})
     seed = Seed()
     if args.out.exists():
         shutil.rmtree(args.out)
@@ -90,8 +86,8 @@ def main() -> None:
     # the coarsest uniform grid whose step middles are within tol of any onset.
     grid = parse_values("Gamma", f"{low}:{high}:{args.tol}")
     t0 = time.perf_counter()
-    run_sweep(plan_cases({"Gamma": grid}, fixed, seed), args.out / "uniform", workers=2,
-              progress=False)
+    run_campaign(plan_cases({"Gamma": grid}, fixed, seed), args.out / "uniform", measure_case,
+                 workers=2, progress=False)
     uniform_time = time.perf_counter() - t0
     uniform_gc, uniform_runs, uniform_steps = _uniform_onset(args.out / "uniform")
     coarse_gc, coarse_runs, coarse_steps = _uniform_onset(args.out / "uniform", every=2)
@@ -108,7 +104,8 @@ def main() -> None:
     for workers in (1, 2):
         specs = plan_cases({"Gamma": [1.0, 1.1, 1.2, 1.3]}, fixed, seed)
         t0 = time.perf_counter()
-        run_sweep(specs, args.out / f"parallel-{workers}", workers=workers, progress=False)
+        run_campaign(specs, args.out / f"parallel-{workers}", measure_case, workers=workers,
+                     progress=False)
         timing[workers] = time.perf_counter() - t0
     efficiency = timing[1] / (2 * timing[2])
 

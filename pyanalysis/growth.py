@@ -193,9 +193,10 @@ class GrowthFit:
     ----------
     exponent : float
         Growth rate per unit time (the Floquet exponent's units); NaN when
-        fewer than two periods were usable.
+        fewer than three periods were usable: two give a slope but no error
+        bar, and a slope without one is no result.
     stderr : float
-        Its standard error from the least-squares fit (NaN from two periods).
+        Its standard error from the least-squares fit (NaN with the exponent).
     residual : float
         RMS of the residual of ``ln rms`` about the fitted line: small for a
         clean exponential, large when the amplitude does something else.
@@ -262,16 +263,14 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
         first = max(0, last - 3)
     use = slice(first, last)
     n = last - first
-    if n < 2:
+    if n < 3:
         logger.debug("growth fit: only %d usable period(s)", max(n, 0))
         return GrowthFit(math.nan, math.nan, math.nan, first + 1, last, stopped)
     tt, y = t[use], np.log(r[use])
     design = np.column_stack([np.ones(n), tt])
     coef, *_ = np.linalg.lstsq(design, y, rcond=None)
     res = y - design @ coef
-    # Two periods give a slope but no error estimate.
-    cov = (float(res @ res) / (n - 2) * np.linalg.inv(design.T @ design) if n > 2
-           else np.full((2, 2), math.nan))
+    cov = float(res @ res) / (n - 2) * np.linalg.inv(design.T @ design)
     return GrowthFit(exponent=float(coef[1]), stderr=float(math.sqrt(cov[1, 1])),
                      residual=float(np.sqrt(np.mean(res**2))), first_period=first + 1,
                      last_period=last, stopped=stopped)

@@ -60,12 +60,35 @@ Foam::vibratedBed::vibratedBed(const fvMesh& mesh)
     require(speedBoundFactor_ > 1, "speedBoundFactor", "speedBoundFactor > 1");
 
     // Gamma is the drive's peak over one period in units of g, whatever
-    // Function1 the drive is.
+    // Function1 the drive is; its sign is that of the drive's part in
+    // sin(omega t) (a negative amplitude is the drive half a period later).
     const scalar period = constant::mathematical::twoPi/omega_.value();
     const label nSamples = 720;
+    scalar sinePart = 0;
     for (label i = 0; i < nSamples; ++i)
     {
-        drivePeak_ = max(drivePeak_, mag(drive_->value(period*i/nSamples)));
+        const scalar t = period*i/nSamples;
+        const scalar a = drive_->value(t);
+        drivePeak_ = max(drivePeak_, mag(a));
+        sinePart += a*sin(omega_.value()*t);
+    }
+    if (g_.value() > 0)
+    {
+        // The same range as pyanalysis' caseParameters table (GAMMA_LIMIT):
+        // at 1e100 the drive's speeds overflow in the linear solvers.
+        const scalar Gamma = sign(sinePart)*drivePeak_/g_.value();
+        auto requireGamma = [&](bool ok, const char* range)
+        {
+            if (!ok)
+            {
+                FatalIOErrorInFunction(dict_)
+                    << "parameter Gamma = " << Gamma << " (the drive's peak over g)"
+                    << " is out of range: allowed " << range << nl
+                    << exit(FatalIOError);
+            }
+        };
+        requireGamma(Gamma >= 0, "Gamma >= 0, the drive in phase with sin(omega t)");
+        requireGamma(Gamma <= 1000, "Gamma <= 1000");
     }
 
     Info<< "Granular bed: T = " << T_.value() << ", b = " << b_.value()

@@ -1,0 +1,243 @@
+"""Bad or hostile input to the campaign layer ends as one line and exit 2, nothing written.
+
+Each case here was found by probing the command line; before this layer
+each one crashed, grew without bound, or was silently changed.  None needs
+the solver: every refusal comes before anything runs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pyanalysis.campaign import MAX_CASES, MAX_CELLS, case_settings, plan_cases, read_results
+from pyanalysis.campaign.onset import growth_exponent
+from pyanalysis.campaign.plan import parse_values, run_length
+from pyanalysis.cli import main
+from pyanalysis.errors import ParameterError
+from pyanalysis.foam import check_parameters
+from pyanalysis.growth import fit_growth
+from pyanalysis.jsonout import write
+from pyanalysis.onset_search import OnsetSearch
+
+
+def refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str) -> str:
+    """Run the command line; it must exit 2 with one line naming ``words``."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert "Traceback" not in err
+    for word in words:
+        assert word in err, err
+    return err
+
+
+SWEEP = ["sweep", "--gamma", "1", "--mesh", "8x8", "--periods", "2"]
+
+
+# --- Size limits, before anything is allocated or written -----------------------
+
+def test_a_huge_range_is_refused_before_it_is_made(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    # Before: 1e8 values, 17 GB of memory, nothing printed.
+    refused(["sweep", "--gamma", "0.9:1.0:1e-9", "--out", str(tmp_path / "o")], capsys,
+            "Gamma", f"at most {MAX_CASES} values")
+    with pytest.raises(ParameterError, match="at most"):
+        parse_values("Gamma", "0:1e308:1e-308")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_huge_mesh_is_refused_before_seeding(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    # Before: 74.5 GiB allocated while seeding, then a half-made case.
+    refused(["sweep", "--gamma", "1", "--mesh", "100000x100000", "--out", str(tmp_path / "o")],
+            capsys, "nx", "32-bit labels")
+    refused(["sweep", "--gamma", "1", "--mesh", "10000x10000", "--out", str(tmp_path / "o")],
+            capsys, "cells", f"at most max_cells = {MAX_CELLS}")
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_limits_can_be_raised_on_purpose() -> None:
+    assert len(plan_cases({"Gamma": [0.5 + 0.001 * i for i in range(1200)]},
+                          max_cases=2000)) == 1200
+    with pytest.raises(ParameterError, match="max_cases"):
+        plan_cases({"Gamma": [0.5 + 0.001 * i for i in range(1200)]})
+    assert plan_cases({"Gamma": [1.0]}, {"nx": 4096, "nz": 4096},
+                      max_cells=4096**2)[0].params["nx"] == 4096
+
+
+def test_an_onset_search_of_too_many_first_points_is_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # Before: about 146 case folders made before any run.
+    refused(["onset", "--initial", "100000", "--mesh", "8x8", "--periods", "2",
+             "--out", str(tmp_path / "o")], capsys, "initial", "max_cases")
+    assert not (tmp_path / "o").exists()
+
+
+# --- Options that were dropped without a word ----------------------------------
+
+@pytest.mark.parametrize(("extra", "named"), [
+    (["--set", "Gamma=1.1"], "Gamma"),
+    (["--set", "nx=4"], "nx"),
+    (["--set", "sideWalls=slip", "--sides", "noSlip"], "sideWalls"),
+    (["--set", "periods=4"], "periods"),
+    (["--vary", "Gamma=1,2"], "Gamma"),
+])
+def test_an_option_set_twice_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                        extra: list[str], named: str) -> None:
+    refused(SWEEP + extra + ["--out", str(tmp_path / "o")], capsys, named)
+    assert not (tmp_path / "o").exists()
+
+
+def test_set_side_walls_alone_is_used_not_dropped() -> None:
+    # Before: the default --sides noSlip replaced it.
+    from pyanalysis.cli import build_parser
+    from pyanalysis.cli.sweep import _settings, _sides
+
+    args = build_parser().parse_args(SWEEP + ["--set", "sideWalls=slip", "--out", "x"])
+    fixed = _settings(args)
+    assert _sides(args, fixed) == ["slip"] and "sideWalls" not in fixed
+
+
+@pytest.mark.parametrize(("option", "value", "named"), [
+    ("--gamma", "", "Gamma"),       # before: the template's Gamma ran
+    ("--sides", ",", "--sides"),    # before: an empty sweep, exit 0
+])
+def test_an_empty_list_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                  option: str, value: str, named: str) -> None:
+    argv = ["sweep", "--mesh", "8x8", "--periods", "2", option, value, "--out",
+            str(tmp_path / "o")]
+    refused(argv, capsys, named, "one value or more")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_short_run_gets_a_spin_up_inside_it() -> None:
+    # Before: --periods 1 was refused over averageFrom, which the user never set.
+    assert run_length(1) == {"periods": 1, "writeEvery": 1, "averageFrom": 0.5}
+    assert run_length(40) == {"periods": 40, "writeEvery": 5, "averageFrom": 15}
+    assert run_length(0.5)["writeEvery"] == 0.5
+    check_parameters(case_settings(periods=1))
+
+
+def test_a_sweep_of_a_3d_box_is_refused_up_front(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    # Before: every case ran, then failed to measure with a traceback.
+    refused(SWEEP + ["--set", "box=threeD", "--set", "ny=2", "--out", str(tmp_path / "o")],
+            capsys, "box", "twoD")
+
+
+# --- Output folders --------------------------------------------------------------
+
+def test_output_folders_that_cannot_be_used(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    a_file = tmp_path / "a_file"
+    a_file.write_text("")
+    for out, reason in ((a_file, "it is a file"), (a_file / "below", "Not a directory"),
+                        (Path("/sys/kernel"), "Permission denied"),
+                        (tmp_path / "a b", "white space")):
+        refused(SWEEP + ["--out", str(out)], capsys, "out", reason)
+    refused(["theory", "all", "--out", str(a_file / "below")], capsys, "--out", "Not a directory")
+    assert not (tmp_path / "a b").exists()
+
+
+def test_an_empty_out_is_not_the_working_folder(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as status:
+        main(SWEEP + ["--out", ""])
+    assert status.value.code == 2
+    assert "an empty path" in capsys.readouterr().err
+
+
+def test_more_ranks_than_cores_are_refused_first(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    from pyanalysis.foam import solver_available
+
+    if not solver_available():
+        pytest.skip("the check follows the check that the solver is built")
+    cores = len(os.sched_getaffinity(0))
+    refused(SWEEP + ["--np", str(cores + 1), "--out", str(tmp_path / "o")], capsys,
+            "processes", f"at most {cores}")
+    assert not (tmp_path / "o").exists()
+
+
+def test_files_get_the_umask_not_0600(tmp_path: Path) -> None:
+    write(tmp_path / "t.json", {"a": 1})
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (tmp_path / "t.json").stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_a_truncated_table_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "results.json").write_text('{"cases": {"Gamma1": {"status": "do')
+    with pytest.raises(ParameterError, match="delete it to rebuild"):
+        read_results(tmp_path)
+    refused(["report", str(tmp_path)], capsys, "results", "not valid JSON")
+
+
+# --- Non-results are not results ---------------------------------------------------
+
+def test_two_periods_give_no_exponent() -> None:
+    # Before: +0.08 from two periods, without an error bar, was reported.
+    fit = fit_growth(2 * math.pi * np.arange(1, 3), np.array([1e-3, 1.7e-3]), skip=3)
+    assert math.isnan(fit.exponent) and math.isnan(fit.stderr)
+    assert math.isnan(growth_exponent({"status": "done", "measures": {
+        "growth_exponent": 0.08, "growth_stderr": None}}))
+
+
+def test_an_onset_search_concludes_nothing_from_no_result() -> None:
+    search = OnsetSearch(0.8, 1.6, 0.01, initial=3)
+    for g in search.propose():
+        search.record(g, math.nan if g == 1.2 else 0.08)
+    result = search.result()
+    assert not result.found and search.failed
+    assert "non-negative" not in result.message and "1.2" in result.message
+
+
+# --- The theory's command line --------------------------------------------------------
+
+def theory(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "pyanalysis", "theory", *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    # Before: "stays negative (at most nan)", exit 0
+    (["onset", "--method", "floquet", "--R", "1e-9"], "NaN"),
+    # Before: NaN printed, exit 0
+    (["sigma", "--gamma", "1.2", "--q-max", "1e200", "--n", "3"], "q-max"),
+    # Before: a traceback from matplotlib
+    (["map", "-o", "x.txt"], "does not end in .png"),
+])
+def test_theory_refuses_what_it_cannot_compute_or_write(tmp_path: Path, args: list[str],
+                                                        named: str) -> None:
+    out = subprocess.run([sys.executable, "-m", "pyanalysis", "theory", *args],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert out.returncode == 2, out.stderr
+    assert out.stderr.count("\n") == 1 and named in out.stderr
+    assert out.stdout == "" and list(tmp_path.iterdir()) == []
+
+
+def test_theory_map_into_a_folder_is_refused(tmp_path: Path) -> None:
+    # Before: it wrote <folder>.png beside the folder.
+    out = theory("map", "-o", str(tmp_path))
+    assert out.returncode == 2 and "is a folder" in out.stderr
+    assert not tmp_path.with_suffix(".png").exists()
+
+
+def test_an_onset_below_the_first_scan_point_is_a_bound() -> None:
+    # Before: "gamma_c = 1.000001" reported as a crossing.
+    data = json.loads(theory("onset", "--L", "1e9", "--json").stdout)
+    assert data["kind"] == "bound" and "gamma_c <= 1.000001" in data["message"]
+
+
+def test_units_of_an_overflowing_drive_are_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    # Before: ZeroDivisionError
+    refused(["units", "--frequency", "1e308", "--amplitude", "0.002", "--width", "0.006",
+             "--height", "0.006", "--nu", "5e-3", "--temperature", "0.0018"], capsys,
+            "frequency")
