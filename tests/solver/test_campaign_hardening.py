@@ -1,0 +1,180 @@
+"""Campaigns that could lose or fake a result, on real runs: each ends right or refused.
+
+Every test here reproduces what a hostile or unlucky user did to the old
+sweep code: two drivers in one folder, a deleted last write, a garbage probe
+file, a report on runs too short to fit, a case written by hand.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from pyanalysis.campaign import plan_cases, read_results, run_campaign
+from pyanalysis.errors import ParameterError
+from pyanalysis.foam import list_times, make_case, read_parameters, run_case
+from pyanalysis.foam.environment import PROJECT_DIR
+from pyanalysis.foam.logs import INTERRUPTED, SOLVER_LOG, solver_times
+from pyanalysis.measures.sweep import measure_case
+
+TINY = {"nx": 8, "nz": 8, "periods": 4, "averageFrom": 1, "writeEvery": 1}
+
+
+def sweep(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "pyanalysis", *args], cwd=PROJECT_DIR,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_a_second_campaign_in_the_same_folder_is_refused(tmp_path: Path) -> None:
+    """Before: the second stopped the first's solver, the first recorded the case
+    as failed (exit -15) and every later rerun skipped it."""
+    out = tmp_path / "sweep"
+    command = [sys.executable, "-m", "pyanalysis", "sweep", "--gamma", "1.0,1.1",
+               "--mesh", "16x16", "--periods", "12", "--out", str(out)]
+    first = subprocess.Popen(command, cwd=PROJECT_DIR, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not list(out.glob("*/log.vibratedBedFoam")):
+        assert time.monotonic() < deadline and first.poll() is None
+        time.sleep(0.1)
+    second = sweep(*command[3:])
+    assert second.returncode == 2
+    assert second.stderr.count("\n") == 1 and f"process {first.pid} is running" in second.stderr
+    stdout, _ = first.communicate(timeout=300)
+    assert first.returncode == 0, stdout
+    cases = read_results(out)["cases"]
+    assert [row["status"] for row in cases.values()] == ["done", "done"]
+
+
+def test_a_lost_last_write_is_run_again_not_measured(tmp_path: Path) -> None:
+    """Before: a deleted final time folder was measured as done with another A
+    (on a rerun after the table was deleted, and with --remeasure)."""
+    specs = plan_cases({"Gamma": [1.2]}, TINY)
+    run_campaign(specs, tmp_path, measure_case, progress=False)
+    case = tmp_path / specs[0].name
+    first = read_results(tmp_path)["cases"][specs[0].name]["measures"]["A"]
+    last = float(list_times(case)[-1])
+
+    for again in ("remeasure", "rerun without a table"):
+        shutil.rmtree(case / list_times(case)[-1])
+        if again == "remeasure":
+            summary = run_campaign(specs, tmp_path, measure_case, progress=False, remeasure=True)
+        else:
+            (tmp_path / "results.json").unlink()
+            summary = run_campaign(specs, tmp_path, measure_case, progress=False)
+        assert summary.done == [specs[0].name], again
+        assert float(list_times(case)[-1]) == pytest.approx(last, rel=1e-12)
+        row = read_results(tmp_path)["cases"][specs[0].name]
+        # Written at 12 digits, the continued average is the first one's
+        assert row["measures"]["A"] == pytest.approx(first, rel=1e-9), again
+    # Each rerun of the solver set its log aside, and its time counts.
+    assert len(list(case.glob(SOLVER_LOG + INTERRUPTED + "*"))) == 2
+    cpu, clock = solver_times(case)
+    assert row["measures"]["wall_time_s"] == pytest.approx(clock)
+
+
+def test_a_resumed_case_counts_every_start(tmp_path: Path) -> None:
+    """Before: only the wall time after the restart was recorded."""
+    case = make_case(tmp_path / "c", **(TINY | {"periods": 2}))
+    first = run_case(case)
+    params = read_parameters(case)
+    path = case / "caseParameters"
+    path.write_text(re.sub(r"^periods\s+[^;]*;", "periods 4;", path.read_text(), flags=re.M))
+    second = run_case(case, resume=True)
+    assert params.periods == 2 and read_parameters(case).periods == 4
+    assert second.wall_s > first.wall_s
+    clocks = [float(re.findall(r"ClockTime = (\S+) s", log.read_text())[-1])
+              for log in case.glob(SOLVER_LOG + "*")]
+    assert len(clocks) == 2 and solver_times(case)[1] == pytest.approx(sum(clocks))
+
+
+def test_a_garbage_probe_file_is_a_named_failure_on_remeasure(tmp_path: Path) -> None:
+    """Before: a traceback."""
+    out = tmp_path / "s"
+    args = ["sweep", "--gamma", "1", "--mesh", "8x8", "--periods", "3", "--out", str(out)]
+    assert sweep(*args).returncode == 0
+    probes = next(out.glob("*/postProcessing/modeProbes/0/U"))
+    probes.write_text(probes.read_text() + "not a number\n")
+    again = sweep(*args, "--remeasure")
+    assert again.returncode == 1 and "Traceback" not in again.stderr
+    assert "line" in again.stdout and "is not a row of numbers" in again.stdout
+    (row,) = read_results(out)["cases"].values()
+    assert row["status"] == "failed" and row["reason"].startswith("not measurable")
+
+
+def test_report_on_runs_too_short_to_fit_names_the_failed_case(tmp_path: Path) -> None:
+    """Before: 'report' on runs of two periods ended in a TypeError, and a failed
+    case was left out of report.md without a word."""
+    out = tmp_path / "s"
+    assert sweep("sweep", "--gamma", "0.9,1.2", "--mesh", "16x16", "--periods", "2",
+                 "--out", str(out)).returncode == 0
+    diverging = plan_cases({"Gamma": [3.0]}, {"maxCo": 50, "maxAcousticCo": 500,
+                                             "samplesPerPeriod": 2, "nx": 16, "nz": 16,
+                                             "periods": 2, "averageFrom": 1, "writeEvery": 1})
+    run_campaign(diverging, out / "diverging", measure_case, progress=False)
+    rows = read_results(out)["cases"].values()
+    assert all(r["measures"]["growth_exponent"] is None for r in rows)
+    report = sweep("report", str(out), "--animate", "")
+    assert report.returncode == 0, report.stderr
+    text = (out / "report.md").read_text()
+    assert "## Failed cases" in text and "| Gamma3 |" in text and "rho <= 0" in text
+
+
+@pytest.mark.parametrize(("entry", "bad", "named"), [
+    ("R", "R 0;", "R = 0"),            # before: a floating-point trap in #eval
+    ("Gamma", "", "Gamma = None"),     # before: "Syntax error in expression"
+    ("nx", "nx 0;", "nx = 0"),         # before: the same
+])
+def test_a_case_written_by_hand_is_checked_before_it_runs(tmp_path: Path, entry: str, bad: str,
+                                                          named: str) -> None:
+    case = make_case(tmp_path / "c", **TINY)
+    path = case / "caseParameters"
+    path.write_text(re.sub(rf"^{entry}\s+[^;]*;", bad, path.read_text(), count=1, flags=re.M))
+    with pytest.raises(ParameterError) as error:
+        run_case(case)
+    assert named in str(error.value) and "caseParameters" in str(error.value)
+    assert not list(case.glob("log.*"))
+
+
+def test_a_killed_solver_fails_its_case_only(tmp_path: Path) -> None:
+    """Already right: kill -9 of one solver fails that case; the others finish."""
+    specs = plan_cases({"Gamma": [1.0, 1.1]}, TINY | {"periods": 30, "nx": 16, "nz": 16})
+    def kill_first() -> None:
+        log = tmp_path / specs[0].name / SOLVER_LOG
+        deadline = time.monotonic() + 60
+        while not (log.is_file() and "Time = " in log.read_text()):
+            if time.monotonic() > deadline:
+                return
+            time.sleep(0.05)
+        _kill_solver_in(tmp_path / specs[0].name)
+
+    killer = threading.Thread(target=kill_first)
+    killer.start()
+    summary = run_campaign(specs, tmp_path, measure_case, progress=False)
+    killer.join()
+    assert summary.failed == [specs[0].name] and summary.done == [specs[1].name]
+    assert "vibratedBedFoam failed" in summary.rows[specs[0].name]["reason"]
+    assert math.isfinite(summary.rows[specs[1].name]["measures"]["A"])
+
+
+def _kill_solver_in(case: Path) -> None:
+    """SIGKILL the solver process whose working folder is ``case`` (this test's own)."""
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            if (Path(f"/proc/{pid}/cwd").resolve() == case.resolve()
+                    and Path(f"/proc/{pid}/comm").read_text().strip() == "vibratedBedFoam"):
+                os.kill(int(pid), signal.SIGKILL)
+        except OSError:
+            continue
