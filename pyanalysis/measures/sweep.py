@@ -14,7 +14,7 @@ from __future__ import annotations
 import logging
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -30,12 +30,9 @@ from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.fields import box_field, list_times, read_field
 from pyanalysis.foam.tables import read_probes, read_total_mass
 from pyanalysis.measures.scene import MeanFlow, measure_scene
+from pyanalysis.seeding import Seed
 
-if TYPE_CHECKING:
-    from pyanalysis.campaign.plan import CaseSpec
-    from pyanalysis.seeding import Seed
-
-__all__ = ["MEAN_FLOW_VTU", "growth_signal", "measure_case", "export_mean_flow"]
+__all__ = ["MEAN_FLOW_VTU", "Seeded", "growth_signal", "measure_case", "export_mean_flow"]
 
 logger = logging.getLogger(__name__)
 
@@ -46,6 +43,12 @@ SKIP_PERIODS = 3
 LATE_SHARE = 0.5
 #: Growth by more than this over the first fitted period's RMS ends the fit.
 LINEAR_RANGE = 100.0
+
+
+class Seeded(Protocol):
+    """What the measures need of a planned case: its seed (a campaign's CaseSpec has it)."""
+
+    seed: Seed | None
 
 
 def growth_signal(run_dir: Path, seed: Seed | None, periodic: bool,
@@ -89,7 +92,7 @@ def export_mean_flow(run_dir: Path, time_name: str, mean: MeanFlow, nx: int, nz:
     meshio.write(path, meshio.Mesh(points, [("quad", quads)], cell_data=data))
 
 
-def measure_case(run_dir: Path, spec: CaseSpec | None = None) -> dict[str, Any]:
+def measure_case(run_dir: Path, spec: Seeded | None = None) -> dict[str, Any]:
     """JSON-ready measures of a finished sweep case.
 
     Parameters
@@ -97,7 +100,7 @@ def measure_case(run_dir: Path, spec: CaseSpec | None = None) -> dict[str, Any]:
     run_dir : Path
         The case folder.
     spec : CaseSpec, optional
-        Its plan entry, for the seed.
+        Its plan entry (:class:`pyanalysis.campaign.plan.CaseSpec`), for the seed.
 
     Returns
     -------

@@ -28,6 +28,16 @@ logger = logging.getLogger(__name__)
 PAPER_GAMMA_C = 1.12
 
 
+def _finish(fig: Any, ax: Any, path: Path, ylabel: str) -> None:
+    """Label a figure against Gamma and write it."""
+    ax.set_xlabel("Gamma")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def plot_amplitude(path: Path, sides: dict[str, list[dict[str, Any]]],
                    onsets: dict[str, dict[str, float]]) -> None:
     """A against Gamma per side-wall choice, with the theory's Gamma_c marked."""
@@ -40,12 +50,7 @@ def plot_amplitude(path: Path, sides: dict[str, list[dict[str, Any]]],
         ax.axvline(onsets[key]["gamma_c"], color=color, ls=style,
                    label=f"{key}: {onsets[key]['gamma_c']:.3f}")
     ax.axvline(PAPER_GAMMA_C, color="k", lw=0.8, label=f"paper {PAPER_GAMMA_C}")
-    ax.set_xlabel("Gamma")
-    ax.set_ylabel("A = max |psi| of the mean mass flux")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, ax, path, "A = max |psi| of the mean mass flux")
 
 
 def plot_growth(path: Path, sides: dict[str, list[dict[str, Any]]], gammas: np.ndarray,
@@ -60,12 +65,7 @@ def plot_growth(path: Path, sides: dict[str, list[dict[str, Any]]], gammas: np.n
     for m, values in floquet.items():
         ax.plot(gammas, values, "-" if m == 1 else ":", label=f"Floquet, m = {m} (max over q)")
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel("Gamma")
-    ax.set_ylabel("growth exponent per unit time")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, ax, path, "growth exponent per unit time")
 
 
 def plot_wavenumber(path: Path, sides: dict[str, list[dict[str, Any]]], L: float,
@@ -78,11 +78,6 @@ def plot_wavenumber(path: Path, sides: dict[str, list[dict[str, Any]]], L: float
     qm = [sigma_m(float(g), model(1)).q for g in gammas]
     ax.plot(gammas, qm, "-", label="q_m (averaged theory, m = 1)")
     ax.axhline(2 * math.pi / L, color="k", lw=0.6, ls="--", label="2 pi/L")
-    ax.set_xlabel("Gamma")
-    ax.set_ylabel("wavenumber")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, ax, path, "wavenumber")
 
 

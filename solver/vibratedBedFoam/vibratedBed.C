@@ -60,8 +60,9 @@ Foam::vibratedBed::vibratedBed(const fvMesh& mesh)
     require(speedBoundFactor_ > 1, "speedBoundFactor", "speedBoundFactor > 1");
 
     // Gamma is the drive's peak over one period in units of g, whatever
-    // Function1 the drive is; its sign is that of the drive's part in
-    // sin(omega t) (a negative amplitude is the drive half a period later).
+    // Function1 the drive is; it is negative for a drive in antiphase to
+    // sin(omega t), whose sine part is below minus half its peak (the
+    // template's sine with a negative amplitude: the drive half a period later).
     const scalar period = constant::mathematical::twoPi/omega_.value();
     const label nSamples = 720;
     scalar sinePart = 0;
@@ -76,7 +77,8 @@ Foam::vibratedBed::vibratedBed(const fvMesh& mesh)
     {
         // The same range as pyanalysis' caseParameters table (GAMMA_LIMIT):
         // at 1e100 the drive's speeds overflow in the linear solvers.
-        const scalar Gamma = sign(sinePart)*drivePeak_/g_.value();
+        const bool antiphase = 2*sinePart/nSamples < -0.5*drivePeak_;
+        const scalar Gamma = (antiphase ? -1 : 1)*drivePeak_/g_.value();
         auto requireGamma = [&](bool ok, const char* range)
         {
             if (!ok)

@@ -87,7 +87,9 @@ def _wait_for(condition, timeout: float = 120.0) -> None:
         time.sleep(0.1)
 
 
-def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path) -> None:
+@pytest.mark.parametrize("kill", [signal.SIGTERM, signal.SIGKILL], ids=["SIGTERM", "SIGKILL"])
+def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path,
+                                                                kill: signal.Signals) -> None:
     out = tmp_path / "sweep"
     first, second = out / "Gamma0.9_sideWallsnoSlip", out / "Gamma1_sideWallsnoSlip"
     proc = subprocess.Popen(_sweep_command(out), cwd=PROJECT_DIR, stdout=subprocess.PIPE,
@@ -101,14 +103,15 @@ def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path) 
                 and len(list_times(second)) >= 3)
 
     _wait_for(one_done_and_second_written)
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(kill)
     stdout, _ = proc.communicate(timeout=60)
-    assert proc.returncode == 130
-    assert "interrupted: 1 done" in stdout
-    # The interrupted solver was stopped with the sweep, not left running.
     pid = int((second / PID_FILE).read_text())
-    with pytest.raises(ProcessLookupError):
-        os.killpg(pid, 0)
+    if kill == signal.SIGTERM:
+        assert proc.returncode == 130
+        assert "interrupted: 1 done" in stdout
+        # The interrupted solver was stopped with the sweep, not left running.
+        with pytest.raises(ProcessLookupError):
+            os.killpg(pid, 0)
     done_log = first / "log.vibratedBedFoam"
     stamp = done_log.stat().st_mtime_ns
     # The last write may have been cut short by the kill: the resumed run
@@ -118,6 +121,9 @@ def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path) 
     rerun = subprocess.run(_sweep_command(out), cwd=PROJECT_DIR, capture_output=True,
                            text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
+    # A solver that a killed driver left running was stopped before the resume.
+    with pytest.raises(ProcessLookupError):
+        os.killpg(pid, 0)
     assert "2 done, 0 failed, 1 already settled" in rerun.stdout
     assert done_log.stat().st_mtime_ns == stamp, "a finished case ran again"
     cases = read_results(out)["cases"]
@@ -126,7 +132,11 @@ def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path) 
     assert (second / "log.vibratedBedFoam.interrupted-1").is_file()
     resumed = (second / "log.vibratedBedFoam").read_text()
     first_step = float(resumed.split("\nTime = ", 1)[1].split()[0])
-    assert times[-2] < first_step < times[-1] + 1.0
+    if kill == signal.SIGTERM:
+        assert times[-2] < first_step < times[-1] + 1.0
+    else:
+        # The left-over solver wrote on until the rerun stopped it.
+        assert times[-2] < first_step
     mass = read_total_mass(second)
     assert np.all(np.diff(mass.time) > 0)
     assert mass.time[-1] == pytest.approx(16 * 2 * math.pi)
