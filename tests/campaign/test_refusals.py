@@ -81,6 +81,20 @@ def test_an_onset_search_of_too_many_first_points_is_refused(
     assert not (tmp_path / "o").exists()
 
 
+# --- Values the solver would trap on, or OpenFOAM could not read -------------------
+
+@pytest.mark.parametrize(("extra", "named"), [
+    (["--gamma", "1e300"], "Gamma"),            # before: SIGFPE in the solver
+    (["--gamma", "1e308"], "Gamma"),            # before: unreadable for OpenFOAM
+    (["--gamma", "1", "--set", "R=1e308"], "R"),
+])
+def test_a_value_beyond_the_scales_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                              extra: list[str], named: str) -> None:
+    refused(["sweep", "--mesh", "8x8", "--periods", "2", *extra, "--out", str(tmp_path / "o")],
+            capsys, f"{named} = ", "out of range")
+    assert not (tmp_path / "o").exists()
+
+
 # --- Options that were dropped without a word ----------------------------------
 
 @pytest.mark.parametrize(("extra", "named"), [
