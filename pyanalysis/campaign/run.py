@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tqdm import tqdm
+
 from pyanalysis.campaign.lock import campaign_lock
 from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, CaseSpec, check_size
 from pyanalysis.campaign.results import (
@@ -272,8 +274,6 @@ class _Campaign:
 
     def run(self, description: Mapping[str, Any] | None, remeasure: bool,
             progress: bool) -> CampaignSummary:
-        from tqdm import tqdm
-
         started = time.perf_counter()
         todo = self._settle(description, remeasure)
         ends = {spec.name: self.params[spec.name].end_time for spec, _ in todo}
