@@ -264,6 +264,9 @@ class _Campaign:
         except CaseFailed as exc:
             row |= {"status": "failed", "failure": exc.kind, "reason": exc.reason,
                     "log": str(exc.log) if exc.log else None}
+        except ParameterError as exc:
+            # A case changed by hand since it was made
+            row |= {"status": "failed", "failure": "parameters", "reason": str(exc)}
             if self.measure_failed is not None:
                 row |= {"measures": _measured(case, spec, self.measure_failed).get("measures")}
         else:

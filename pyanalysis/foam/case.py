@@ -13,11 +13,12 @@ import functools
 import logging
 import re
 import shutil
+import threading
 from pathlib import Path
 from typing import Any
 
 from PyFoam.Basics.DataStructures import BoolProxy
-from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
+from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile, PyFoamParserError
 
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam.environment import TEMPLATE_DIR
@@ -57,8 +58,15 @@ def check_case_path(path: str | Path, name: str = "case") -> Path:
     return Path(path)
 
 
+# PyFoam's parser (ply) is not safe to build in two threads at once; a
+# 2-worker sweep once read a whole file as empty ("Syntax error at token NONE").
+_PARSER = threading.Lock()
+
+
 def _parameter_file(case: Path) -> ParsedParameterFile:
-    return ParsedParameterFile(str(case / PARAMETER_FILE), noHeader=True, preserveComments=False)
+    with _PARSER:
+        return ParsedParameterFile(str(case / PARAMETER_FILE), noHeader=True,
+                                   preserveComments=False)
 
 
 def read_parameters(case: str | Path) -> CaseParameters:
@@ -74,7 +82,11 @@ def read_parameters(case: str | Path) -> CaseParameters:
     if not path.is_file():
         raise ParameterError("case", str(case), f"a case folder with its {PARAMETER_FILE}",
                              f"{path} is missing")
-    content = _parameter_file(Path(case)).content
+    try:
+        content = _parameter_file(Path(case)).content
+    except PyFoamParserError as exc:
+        raise ParameterError("case", str(case), f"a {PARAMETER_FILE} that parses",
+                             f"{path}: {exc}") from None
     # PyFoam reads an OpenFOAM switch back as a BoolProxy.
     entries = {name: bool(v) if isinstance(v, BoolProxy) else v for name, v in content.items()}
     if entries.get("box") == "twoD" and not THREE_D_ONLY <= entries.keys():

@@ -21,6 +21,8 @@ from pathlib import Path
 import pytest
 
 from pyanalysis.campaign import plan_cases, read_results, run_campaign
+from pyanalysis.campaign.plan import case_parameters
+from pyanalysis.campaign.run import prepare_case
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import list_times, make_case, read_parameters, run_case
 from pyanalysis.foam.environment import PROJECT_DIR
@@ -178,3 +180,13 @@ def _kill_solver_in(case: Path) -> None:
                 os.kill(int(pid), signal.SIGKILL)
         except OSError:
             continue
+
+
+def test_a_case_changed_by_hand_fails_alone_with_its_entry_named(tmp_path: Path) -> None:
+    specs = plan_cases({"Gamma": [1.0, 1.1]}, TINY)
+    prepare_case(tmp_path, specs[0], case_parameters(specs[0]), ["test"])
+    path = tmp_path / specs[0].name / "caseParameters"
+    path.write_text(re.sub(r"^R\s+[^;]*;", "R 0;", path.read_text(), flags=re.M))
+    summary = run_campaign(specs, tmp_path, measure_case, progress=False)
+    assert summary.failed == [specs[0].name] and summary.done == [specs[1].name]
+    assert "R = 0" in summary.rows[specs[0].name]["reason"]
