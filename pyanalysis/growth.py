@@ -1,23 +1,33 @@
-"""Growth of a seeded perturbation, measured period by period from a probe line.
+"""Growth of a seeded perturbation, measured period by period over the box.
 
-Pure numpy: no files.  The template's ``modeProbes`` function object samples
-v_z and rho at every step on a line of points across the box at mid-height,
-placed symmetrically about x = L/2.  Projected on a horizontal mode, or split
-into its part odd in x - L/2, that line gives one amplitude per step; its root
-mean square over each whole drive period is one number per period.
+Pure numpy: no files.  The template's ``modeProjection`` function object
+writes, at every step, the density projected over the whole box on the
+horizontal modes cos and sin(m pi x/L), m = 1 ... 4; :func:`mode_signal`
+takes from them the seeded mode's amplitude, and :func:`per_period_rms` its
+root mean square over each whole drive period, one number per period.
 
 Why per period: the bouncing state is 2 pi-periodic, so a linear perturbation
 grows by its Floquet multiplier from one period to the next
 (``a(t + 2 pi) = mu a(t)``) and the ratio of successive periods' RMS is
 ``|mu|`` exactly, whatever the perturbation does within the period.  The
 exponent ``ln|mu|/(2 pi)`` per unit time is what
-:func:`pyanalysis.theory.floquet_exponent` computes for eq. (9).
+:func:`pyanalysis.theory.floquet_exponent` (eq. 9) and
+:mod:`pyanalysis.theory.pde_floquet` (the model's own equations) compute.
+
+:func:`fit_growth` fits it over a window that the data choose: the longest
+run of whole periods after the start whose amplitudes lie on an exponential,
+which leaves out the start (the seed's faster modes, the bouncing state's
+own settling), the solver's floor (where a decaying mode levels off at the
+level the solver's own asymmetries feed it, about 1e-6 here) and
+saturation (where a growing mode stops growing).  A fit that no window
+passes is no result.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,10 +38,8 @@ from pyanalysis.errors import ParameterError, check_integer, check_positive
 __all__ = [
     "GrowthFit",
     "HISTORY_KINDS",
-    "mode_amplitude",
-    "odd_part_amplitude",
+    "mode_signal",
     "per_period_rms",
-    "noise_floor",
     "fit_growth",
     "classify_history",
 ]
@@ -42,67 +50,49 @@ logger = logging.getLogger(__name__)
 HISTORY_KINDS = ("growing", "saturated", "decaying")
 
 
-def _line(values: ArrayLike) -> NDArray[np.float64]:
-    v = np.asarray(values, dtype=float)
-    if v.ndim != 2 or v.shape[1] < 2:
-        raise ParameterError("values", v.shape, "shape (times, points), points >= 2")
-    return v
-
-
-def mode_amplitude(x: ArrayLike, values: ArrayLike, L: float, m: int,
-                   periodic: bool = False) -> NDArray[np.float64]:
-    """Amplitude of the horizontal mode ``m`` on a line of equally spaced points.
+def mode_signal(columns: Mapping[str, NDArray[np.float64]], m: int | None,
+                periodic: bool) -> tuple[str, NDArray[np.float64]]:
+    """The amplitude of the seeded density mode, from the box projections.
 
     Parameters
     ----------
-    x : array_like, shape (points,)
-        Positions of the points, ``(j + 1/2) L/points``.
-    values : array_like, shape (times, points)
-        The probed field at each time.
-    L : float
-        Box width.
-    m : int
-        Mode number: wavenumber ``m pi/L`` (the theory's ``pi m/L``).
+    columns : mapping
+        ``modeProjection``'s columns by name (``cos1(rho)``, ``sin1(rho)``, ...).
+    m : int or None
+        The seeded mode (wavenumber m pi/L); None for a seed odd about
+        x = L/2 in every mode, whose amplitude is then that of all the odd
+        modes written together (m = 1, 3 between walls; the sine parts of
+        m = 2, 4 in a periodic box).
     periodic : bool
-        Cyclic side walls: the phase of the mode is free, so the amplitude is
-        that of ``cos`` and ``sin`` together.  With walls, only
-        ``cos(m pi x/L)`` has no flux through them.
+        Cyclic side walls: a mode's phase is free, so its amplitude is that
+        of its cos and sin parts together; between walls only cos(m pi x/L)
+        has no flux through them.
 
     Returns
     -------
-    ndarray, shape (times,)
-        ``|a_m(t)|`` with ``a_m = (2/N) sum_j v_j cos(m pi x_j/L)`` (and the
-        ``sin`` part for periodic sides).  A field uniform in x gives 0.
+    description, amplitude
     """
-    v = _line(values)
-    xs = np.asarray(x, dtype=float)
-    if xs.shape != (v.shape[1],):
-        raise ParameterError("x", xs.shape, f"one position per point, ({v.shape[1]},)")
-    L = check_positive("L", L)
-    m = check_integer("m", m, 1)
-    if periodic and m % 2:
-        raise ParameterError("m", m, "an even m with cyclic sides",
-                             "only wavelengths that divide L fit a periodic box")
-    k = m * math.pi / L
-    scale = 2.0 / v.shape[1]
-    cos_part = scale * v @ np.cos(k * xs)
-    if not periodic:
-        return np.abs(cos_part)
-    return np.hypot(cos_part, scale * v @ np.sin(k * xs))
+    def column(name: str) -> NDArray[np.float64]:
+        if name not in columns:
+            raise ParameterError("modes", name, "a mode that modeProjection wrote: "
+                                 + ", ".join(c for c in columns if c.endswith("(rho)")))
+        return np.asarray(columns[name], dtype=float)
 
-
-def odd_part_amplitude(values: ArrayLike) -> NDArray[np.float64]:
-    """RMS over the line of the part odd about its middle, ``(v(x) - v(L - x))/2``.
-
-    The points must be placed symmetrically about x = L/2 (point ``j`` the
-    mirror of point ``N - 1 - j``), as the template's ``modeProbes`` are.
-    With side walls that are mirror-symmetric, the bouncing state and the
-    wall-driven circulation are even in x - L/2, so this part is zero but for
-    a perturbation that breaks the symmetry (and round-off).
-    """
-    v = _line(values)
-    odd = 0.5 * (v - v[:, ::-1])
-    return np.sqrt(np.mean(odd**2, axis=1))
+    if m is not None:
+        m = check_integer("m", m, 1)
+        if periodic and m % 2:
+            raise ParameterError("m", m, "an even m with cyclic sides",
+                                 "only wavelengths that divide L fit a periodic box")
+        if periodic:
+            return (f"rho mode m = {m} over the box",
+                    np.hypot(column(f"cos{m}(rho)"), column(f"sin{m}(rho)")))
+        return f"rho mode m = {m} over the box", np.abs(column(f"cos{m}(rho)"))
+    odd = ([f"sin{m}(rho)" for m in (2, 4)] if periodic else [f"cos{m}(rho)" for m in (1, 3)])
+    parts = [column(name) for name in odd if name in columns]
+    if not parts:
+        raise ParameterError("modes", sorted(columns), f"the odd modes {', '.join(odd)}")
+    return (f"rho odd about x = L/2 over the box ({', '.join(odd)})",
+            np.sqrt(np.sum(np.square(parts), axis=0)))
 
 
 def per_period_rms(t: ArrayLike, amplitude: ArrayLike,
@@ -143,68 +133,21 @@ def per_period_rms(t: ArrayLike, amplitude: ArrayLike,
     return np.array(ends), np.array(rms)
 
 
-def noise_floor(rms: ArrayLike, minimum: float = 1e-9, flat: float = 1.5,
-                factor: float = 3.0) -> float:
-    """The level below which a per-period amplitude is the solver's, not the seed's.
-
-    Parameters
-    ----------
-    rms : array_like
-        Per-period RMS of the seeded mode (:func:`per_period_rms`).
-    minimum : float
-        The floor when the run shows none (about round-off of the probes).
-    flat : float
-        The last quarter of the run is a plateau when the medians of its two
-        halves are within this factor of each other (no trend) ...
-    factor : float
-        ... and its median lies below a tenth of the first period's value;
-        the floor is then ``factor`` times that median.
-
-    Notes
-    -----
-    The mirror symmetry (and, with cyclic sides, the uniformity in x) of the
-    base state is not exact in the discrete solver: round-off and the order
-    of its loops over the mesh feed every mode at a small, steady level (an
-    unseeded 32 x 32 no-slip run at Gamma = 1 levels off at 3.7e-6 in v_z),
-    which the runs show as a plateau, often with a pattern that repeats every
-    few periods.  A seeded mode that decays ends on it; fitting into it would
-    turn the decay into a spurious zero exponent.  Medians make the test
-    indifferent to the plateau's occasional spikes.
-    """
-    r = np.asarray(rms, dtype=float)
-    minimum = check_positive("minimum", minimum)
-    if r.size < 8:
-        return minimum
-    tail = r[-(r.size // 4):]
-    half = tail.size // 2
-    early, late = float(np.median(tail[:half])), float(np.median(tail[half:]))
-    level = float(np.median(tail))
-    if min(early, late) > 0 and max(early, late) <= flat * min(early, late) \
-            and level < 0.1 * r[0]:
-        return max(minimum, factor * level)
-    return minimum
-
-
 @dataclass(frozen=True)
 class GrowthFit:
-    """A growth exponent fitted to per-period amplitudes.
+    """A growth exponent and the window of periods it was fitted over.
 
     Attributes
     ----------
-    exponent : float
-        Growth rate per unit time (the Floquet exponent's units); NaN when
-        fewer than three periods were usable: two give a slope but no error
-        bar, and a slope without one is no result.
-    stderr : float
-        Its standard error from the least-squares fit (NaN with the exponent).
+    exponent, stderr : float
+        Growth rate per unit time (the Floquet exponent's units) and its
+        standard error; NaN when no window passed the quality test.
     residual : float
-        RMS of the residual of ``ln rms`` about the fitted line: small for a
-        clean exponential, large when the amplitude does something else.
+        RMS of ln(rms) about the fitted line.
     first_period, last_period : int
-        The periods (1-based) used in the fit.
-    stopped : str
-        Why the fit window ended: ``"end of run"``, ``"saturated"`` (the
-        amplitude passed ``cap``), ``"noise floor"`` (it fell below ``floor``).
+        The window, 1-based and inclusive (0, 0 when none).
+    reason : str
+        Why there is no result; empty when there is one.
     """
 
     exponent: float
@@ -212,31 +155,45 @@ class GrowthFit:
     residual: float
     first_period: int
     last_period: int
-    stopped: str
+    reason: str = ""
+
+    @property
+    def found(self) -> bool:
+        """Whether a window passed the quality test."""
+        return not self.reason
 
 
-def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
-               cap: float = math.inf, floor: float = 1e-10, late: float = 0.5) -> GrowthFit:
-    """Fit ``rms_k = c exp(sigma t_k)`` over the periods in which the mode is linear.
+def _line_fit(t: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[float, float, float, float]:
+    """Slope, its standard error and the RMS residual of a least-squares line,
+    and the bend of the best parabola: how far its middle lies off its chord."""
+    design = np.column_stack([np.ones_like(t), t])
+    coef, *_ = np.linalg.lstsq(design, y, rcond=None)
+    res = y - design @ coef
+    cov = float(res @ res) / (t.size - 2) * np.linalg.inv(design.T @ design)
+    centred = (t - t.mean()) / np.ptp(t)
+    curvature = np.linalg.lstsq(np.column_stack([np.ones_like(t), centred, centred**2]), y,
+                                rcond=None)[0][2]
+    return (float(coef[1]), math.sqrt(cov[1, 1]), float(np.sqrt(np.mean(res**2))),
+            abs(float(curvature)) / 4)
+
+
+def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 3, min_periods: int = 5,
+               max_residual: float = 0.05) -> GrowthFit:
+    """Fit ``rms_k = c exp(sigma t_k)`` over the longest window that is an exponential.
 
     Parameters
     ----------
     end_time, rms : array_like
         From :func:`per_period_rms`.
     skip : int
-        Periods left out at the start, while the seed turns into the
-        least stable Floquet mode; fewer when the mode reaches ``floor``
-        too soon to leave three periods after them.
-    cap : float
-        The fit stops before the first period whose RMS exceeds ``cap``: the
-        mode is no longer small and saturates.
-    floor : float
-        ... or falls below ``floor``, where the solver's own asymmetries
-        (round-off, the order of mesh loops) take over.
-    late : float
-        The share of that linear window, at its end, that is fitted
-        (0 < late <= 1): late in the window the least stable Floquet mode
-        has outgrown the others that the seed excited.
+        Periods always left out at the start.
+    min_periods : int
+        The shortest window that counts as a result, ``>= 3``.
+    max_residual : float
+        Largest RMS residual of ln(rms) about the line (0.05: each period
+        within about 5% of the exponential), and largest bend: the best
+        parabola's middle may lie no further off its chord, which a window
+        that runs into the floor or into saturation does.
 
     Returns
     -------
@@ -244,36 +201,34 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 2,
     """
     t = np.asarray(end_time, dtype=float)
     r = np.asarray(rms, dtype=float)
+    if t.shape != r.shape or t.ndim != 1:
+        raise ParameterError("rms", r.shape, f"one value per period, shape {t.shape}")
     skip = check_integer("skip", skip, 0)
-    floor = check_positive("floor", floor)
-    if not cap > floor:
-        raise ParameterError("cap", cap, f"cap > floor = {floor:g} (inf for no cap)")
-    last, stopped = r.size, "end of run"
-    for k in range(skip, r.size):
-        if r[k] > cap or r[k] < floor:
-            last, stopped = k, "saturated" if r[k] > cap else "noise floor"
+    min_periods = check_integer("min_periods", min_periods, 3)
+    max_residual = check_positive("max_residual", max_residual)
+    usable = np.isfinite(r) & (r > 0)
+    y = np.log(np.where(usable, r, 1.0))
+    best: tuple[int, float, int, int, tuple[float, float, float, float]] | None = None
+    for first in range(skip, t.size - min_periods + 1):
+        if best is not None and t.size - first < best[0]:
             break
-    if not 0 < late <= 1:
-        raise ParameterError("late", late, "0 < late <= 1")
-    # A mode that reaches the floor within `skip` periods is still measured,
-    # from the earliest periods, rather than not at all.
-    if last - skip >= 3:
-        first = max(skip, last - max(3, round(late * (last - skip))))
-    else:
-        first = max(0, last - 3)
-    use = slice(first, last)
-    n = last - first
-    if n < 3:
-        logger.debug("growth fit: only %d usable period(s)", max(n, 0))
-        return GrowthFit(math.nan, math.nan, math.nan, first + 1, last, stopped)
-    tt, y = t[use], np.log(r[use])
-    design = np.column_stack([np.ones(n), tt])
-    coef, *_ = np.linalg.lstsq(design, y, rcond=None)
-    res = y - design @ coef
-    cov = float(res @ res) / (n - 2) * np.linalg.inv(design.T @ design)
-    return GrowthFit(exponent=float(coef[1]), stderr=float(math.sqrt(cov[1, 1])),
-                     residual=float(np.sqrt(np.mean(res**2))), first_period=first + 1,
-                     last_period=last, stopped=stopped)
+        for last in range(t.size, first + min_periods - 1, -1):
+            if best is not None and last - first < best[0]:
+                break
+            if not np.all(usable[first:last]):
+                continue
+            fit = _line_fit(t[first:last], y[first:last])
+            if fit[2] <= max_residual and fit[3] <= max_residual:
+                if best is None or (last - first, -fit[2]) > (best[0], best[1]):
+                    best = (last - first, -fit[2], first, last, fit)
+                break
+    if best is None:
+        return GrowthFit(math.nan, math.nan, math.nan, 0, 0,
+                         f"no {min_periods} or more whole periods after period {skip} lie on "
+                         f"an exponential to {max_residual:g} (RMS of ln amplitude)")
+    _, _, first, last, (slope, stderr, residual, _) = best
+    logger.debug("growth fit: periods %d-%d, exponent %.4g", first + 1, last, slope)
+    return GrowthFit(slope, stderr, residual, first + 1, last)
 
 
 def classify_history(values: ArrayLike, tolerance: float = 0.1) -> str:

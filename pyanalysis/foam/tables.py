@@ -26,6 +26,7 @@ __all__ = [
     "read_probes",
     "read_total_mass",
     "read_extrema",
+    "read_mode_projection",
 ]
 
 logger = logging.getLogger(__name__)
@@ -126,7 +127,7 @@ def read_probes(case: str | Path, field: str, function_object: str = "probes") -
         ``U``, ``rho`` or ``p``.
     function_object : str
         The function object's name: ``probes`` (three fixed points) or
-        ``modeProbes`` (the line across the box at mid-height).
+        another probes function object of the case.
 
     Returns
     -------
@@ -154,3 +155,20 @@ def read_extrema(case: str | Path) -> NDArray[np.float64]:
     """Rows (time, min|U|, max|U|, min rho, max rho) of the ``extrema`` function object."""
     table, _ = read_table(case, "extrema", "fieldMinMax.dat")
     return table
+
+
+def read_mode_projection(case: str | Path) -> tuple[NDArray[np.float64], dict[str, NDArray[np.float64]]]:
+    """The ``modeProjection`` function object's columns by name.
+
+    Returns
+    -------
+    time, columns
+        The times, and each projection by its column name, e.g. ``cos1(rho)``,
+        ``sin2(U_z)`` (the solver's modeProjection.H gives their meaning).
+    """
+    table, header = read_table(case, "modeProjection", "modeProjection.dat")
+    names = next((line.lstrip("#").split() for line in header if "Time" in line), None)
+    if names is None or len(names) != table.shape[1]:
+        raise TableError(f"{case}: modeProjection.dat has no header line naming its "
+                         f"{table.shape[1]} columns")
+    return table[:, 0], {name: table[:, i] for i, name in enumerate(names) if i > 0}

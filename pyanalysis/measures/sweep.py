@@ -3,8 +3,9 @@
 The scene measures (:func:`pyanalysis.measures.scene.measure_scene`: probe tone, the
 period-averaged mass flux's circulation amplitude A and rolls, the per-window
 history, Mach number, mass drift) are reused as they are; added here are the
-growth exponent of the seeded perturbation, fitted period by period to the
-``modeProbes`` line (full precision, :mod:`pyanalysis.growth`), the trend of
+growth exponent of the seeded perturbation, fitted period by period to its
+density mode over the whole box (the ``modeProjection`` function object, over
+a window of periods that the data choose: :mod:`pyanalysis.growth`), the trend of
 A over the write windows, the cost in cell-steps, and a VTU file of the
 period-averaged flow (meshio) for other tools.
 """
@@ -18,17 +19,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from pyanalysis.growth import (
-    classify_history,
-    fit_growth,
-    mode_amplitude,
-    noise_floor,
-    odd_part_amplitude,
-    per_period_rms,
-)
+from pyanalysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
 from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.fields import box_field, list_times, read_field
-from pyanalysis.foam.tables import read_probes, read_total_mass
+from pyanalysis.foam.tables import read_mode_projection, read_total_mass
 from pyanalysis.measures.scene import MeanFlow, measure_scene
 from pyanalysis.seeding import Seed
 
@@ -37,12 +31,9 @@ __all__ = ["MEAN_FLOW_VTU", "Seeded", "growth_signal", "measure_case", "export_m
 logger = logging.getLogger(__name__)
 
 MEAN_FLOW_VTU = "meanFlow.vtu"
-#: Periods left out of the growth fit while the seed relaxes onto the
-#: least stable Floquet mode; of the rest, the later half is fitted.
+#: Periods always left out of the growth fit, while the bouncing state
+#: settles from the uniform start.
 SKIP_PERIODS = 3
-LATE_SHARE = 0.5
-#: Growth by more than this over the first fitted period's RMS ends the fit.
-LINEAR_RANGE = 100.0
 
 
 class Seeded(Protocol):
@@ -51,23 +42,21 @@ class Seeded(Protocol):
     seed: Seed | None
 
 
-def growth_signal(run_dir: Path, seed: Seed | None, periodic: bool,
-                  L: float) -> tuple[str, np.ndarray, np.ndarray]:
-    """The seeded mode's amplitude along the probe line at every step.
+def growth_signal(run_dir: Path, seed: Seed | None,
+                  periodic: bool) -> tuple[str, np.ndarray, np.ndarray]:
+    """The seeded density mode's amplitude over the box at every step.
 
     Returns
     -------
     signal, t, amplitude
-        A description of the signal, the times, and the amplitude of v_z:
-        the projection on mode ``m`` for a ``mode`` seed, else the part odd
-        about x = L/2.
+        A description of the signal, the times and the amplitude: of mode
+        ``m`` for a ``mode`` seed, else of the modes odd about x = L/2
+        (:func:`pyanalysis.growth.mode_signal`).
     """
-    line = read_probes(run_dir, "U", "modeProbes")
-    vz = line.values[..., 2]
-    if seed is not None and seed.shape == "mode":
-        return (f"v_z mode m = {seed.m} on the mid-height line", line.time,
-                mode_amplitude(line.locations[:, 0], vz, L, seed.m, periodic))
-    return "v_z odd part about x = L/2 on the mid-height line", line.time, odd_part_amplitude(vz)
+    time, columns = read_mode_projection(run_dir)
+    m = seed.m if seed is not None and seed.shape == "mode" else None
+    signal, amplitude = mode_signal(columns, m, periodic)
+    return signal, time, amplitude
 
 
 def export_mean_flow(run_dir: Path, time_name: str, mean: MeanFlow, nx: int, nz: int,
@@ -119,12 +108,9 @@ def measure_case(run_dir: Path, spec: Seeded | None = None) -> dict[str, Any]:
     L, H = s["box"]["L"], s["box"]["H"]
     seed = spec.seed if spec is not None else None
 
-    signal, t, amplitude = growth_signal(run_dir, seed, params.periodic, L)
+    signal, t, amplitude = growth_signal(run_dir, seed, params.periodic)
     ends, rms = per_period_rms(t, amplitude, params.period)
-    start = rms[SKIP_PERIODS] if rms.size > SKIP_PERIODS else math.inf
-    floor = noise_floor(rms)
-    cap = LINEAR_RANGE * start if math.isfinite(start) and start > floor else math.inf
-    fit = fit_growth(ends, rms, skip=SKIP_PERIODS, late=LATE_SHARE, cap=cap, floor=floor)
+    fit = fit_growth(ends, rms, skip=SKIP_PERIODS)
 
     windows = s["settling"]["windows"]
     mass = read_total_mass(run_dir)
@@ -145,8 +131,7 @@ def measure_case(run_dir: Path, spec: Seeded | None = None) -> dict[str, Any]:
         "growth_exponent": fit.exponent, "growth_stderr": fit.stderr,
         "growth_residual": fit.residual,
         "growth": {"signal": signal, "first_period": fit.first_period,
-                   "last_period": fit.last_period, "stopped": fit.stopped,
-                   "noise_floor": floor,
+                   "last_period": fit.last_period, "no_result": fit.reason,
                    "period_end_time": ends, "period_rms": rms},
         "probe_omega": s["probe"]["omega_over_drive"], "probe_amplitude": s["probe"]["amplitude"],
         "mach_max": s["mach"]["max"], "density_ratio": s["density_ratio"]["max"],

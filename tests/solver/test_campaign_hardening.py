@@ -100,13 +100,13 @@ def test_a_resumed_case_counts_every_start(tmp_path: Path) -> None:
     assert len(clocks) == 2 and solver_times(case)[1] == pytest.approx(sum(clocks))
 
 
-def test_a_garbage_probe_file_is_a_named_failure_on_remeasure(tmp_path: Path) -> None:
+def test_a_garbage_table_is_a_named_failure_on_remeasure(tmp_path: Path) -> None:
     """Before: a traceback."""
     out = tmp_path / "s"
     args = ["sweep", "--gamma", "1", "--mesh", "8x8", "--periods", "3", "--out", str(out)]
     assert sweep(*args).returncode == 0
-    probes = next(out.glob("*/postProcessing/modeProbes/0/U"))
-    probes.write_text(probes.read_text() + "not a number\n")
+    table = next(out.glob("*/postProcessing/modeProjection/0/modeProjection.dat"))
+    table.write_text(table.read_text() + "not a number\n")
     again = sweep(*args, "--remeasure")
     assert again.returncode == 1 and "Traceback" not in again.stderr
     assert "line" in again.stdout and "is not a row of numbers" in again.stdout

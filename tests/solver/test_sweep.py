@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from pyanalysis.campaign import CaseSpec, plan_cases, read_results, run_campaign
-from pyanalysis.foam import list_times, read_probes, read_total_mass
+from pyanalysis.foam import list_times, read_total_mass
+from pyanalysis.foam.tables import read_mode_projection
 from pyanalysis.foam.environment import PROJECT_DIR
 from pyanalysis.foam.executors import PID_FILE
 from pyanalysis.measures.sweep import MEAN_FLOW_VTU, measure_case
@@ -37,23 +38,24 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
         case = tmp_path / spec.name
         row = table["cases"][spec.name]["measures"]
         mass = read_total_mass(case)
-        line = read_probes(case, "U", "modeProbes")
+        time, modes = read_mode_projection(case)
         # One row per time step in both function objects (12 and 17 digits);
-        # the line is symmetric about L/2.
-        assert line.time.shape == mass.time.shape
-        assert np.allclose(line.time, mass.time, rtol=1e-11, atol=0)
+        # the seeded mode m = 2 is cos(2 pi x/L) times 1% of the mean density,
+        # whose projection is half of that (the mean of cos^2).
+        assert time.shape == mass.time.shape
+        assert np.allclose(time, mass.time, rtol=1e-11, atol=0)
         assert row["steps"] == mass.time.size and row["cell_steps"] == 144 * mass.time.size
-        assert line.locations.shape == (16, 3)
-        assert np.allclose(line.locations[:, 0] + line.locations[::-1, 0], 10.0)
+        assert modes["cos2(rho)"][0] == pytest.approx(5e-3, rel=0.05)
+        assert abs(modes["cos1(rho)"][0]) < 1e-6
         assert abs(row["mass_drift"]) < 1e-10
-        assert row["growth"]["signal"].startswith("v_z mode m = 2")
+        assert row["growth"]["signal"] == "rho mode m = 2 over the box"
         rms = row["growth"]["period_rms"]
         assert len(rms) == 16
         # Below the Floquet onset of m = 2 (1.556) the seeded mode decays,
         # by 15-25 times in 16 periods on 12 x 12 (the first-order Euler
         # step of the old template damped it 200 times in 8).
         assert rms[-1] < 0.1 * rms[0]
-        assert row["growth"]["stopped"] == "noise floor" or row["growth_exponent"] < 0
+        assert row["growth_exponent"] < 0 or row["growth"]["no_result"]
         # The VTU holds the full-precision mean flux of the last write.
         vtu = meshio.read(case / MEAN_FLOW_VTU)
         assert vtu.cells[0].data.shape == (144, 4)
@@ -74,9 +76,14 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
         assert (tmp_path / figure).stat().st_size > 1000
 
 
+#: Long enough that a solver left running by a killed driver is still running
+#: when the rerun stops it, also on a loaded machine.
+PERIODS = 40
+
+
 def _sweep_command(out: Path) -> list[str]:
     return [sys.executable, "-m", "pyanalysis", "sweep", "--gamma", "0.9,1.0,1.1",
-            "--mesh", "16x16", "--periods", "16", "--set", "writeEvery=1",
+            "--mesh", "16x16", "--periods", str(PERIODS), "--set", "writeEvery=1",
             "--set", "averageFrom=4", "--workers", "1", "--out", str(out)]
 
 
@@ -139,7 +146,7 @@ def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path,
         assert times[-2] < first_step
     mass = read_total_mass(second)
     assert np.all(np.diff(mass.time) > 0)
-    assert mass.time[-1] == pytest.approx(16 * 2 * math.pi)
+    assert mass.time[-1] == pytest.approx(PERIODS * 2 * math.pi)
     assert np.max(np.abs(mass.values / mass.values[0] - 1)) < 1e-10
 
 

@@ -8,40 +8,36 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.growth import (
-    classify_history,
-    fit_growth,
-    mode_amplitude,
-    noise_floor,
-    odd_part_amplitude,
-    per_period_rms,
-)
+from pyanalysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
 
-L = 10.0
-X = (np.arange(16) + 0.5) * L / 16
+PERIOD = 2 * math.pi
 
 
-def test_mode_projection_picks_one_mode() -> None:
-    line = 2.0 + 0.3 * np.cos(math.pi * X / L) + 0.1 * np.cos(2 * math.pi * X / L)
-    values = line[None, :]
-    assert mode_amplitude(X, values, L, 1)[0] == pytest.approx(0.3, abs=1e-12)
-    assert mode_amplitude(X, values, L, 2)[0] == pytest.approx(0.1, abs=1e-12)
-    assert mode_amplitude(X, values, L, 3)[0] == pytest.approx(0.0, abs=1e-12)
+def periods(n: int) -> np.ndarray:
+    return PERIOD * np.arange(1, n + 1)
 
 
-def test_periodic_mode_is_phase_free() -> None:
-    shifted = 0.2 * np.cos(2 * math.pi * X / L + 0.7)
-    assert mode_amplitude(X, shifted[None, :], L, 2, periodic=True)[0] == pytest.approx(0.2, abs=1e-12)
+def columns(**values: float) -> dict[str, np.ndarray]:
+    """modeProjection's rho columns, zero but for the named ones."""
+    out = {f"{part}{m}(rho)": np.zeros(1) for m in range(1, 5) for part in ("cos", "sin")}
+    for name, value in values.items():
+        out[name.replace("_", "(") + "rho)"] = np.array([value])
+    return out
+
+
+def test_the_seeded_mode_and_the_odd_modes_are_taken_from_the_projections() -> None:
+    box = columns(cos1_=0.3, cos2_=0.1, cos3_=0.4, sin1_=0.6)
+    assert mode_signal(box, 2, periodic=False)[1][0] == pytest.approx(0.1)
+    # A seed odd about L/2 between walls: cos(m pi x/L) for odd m; the sine
+    # of m = 1 is the uniform part's projection, not a perturbation
+    assert mode_signal(box, None, periodic=False)[1][0] == pytest.approx(0.5)
+    periodic = columns(cos2_=0.3, sin2_=0.4, cos4_=1.0)
+    assert mode_signal(periodic, 2, periodic=True)[1][0] == pytest.approx(0.5)
+    assert mode_signal(periodic, None, periodic=True)[1][0] == pytest.approx(0.4)
     with pytest.raises(ParameterError, match="m"):
-        mode_amplitude(X, shifted[None, :], L, 1, periodic=True)
-
-
-def test_odd_part_ignores_symmetric_fields() -> None:
-    even = np.cos(2 * math.pi * X / L) + np.cosh(X - L / 2)
-    odd = 0.01 * np.cos(math.pi * X / L)
-    assert odd_part_amplitude(even[None, :])[0] == pytest.approx(0.0, abs=1e-12)
-    assert odd_part_amplitude((even + odd)[None, :])[0] == pytest.approx(
-        np.sqrt(np.mean(odd**2)), rel=1e-12)
+        mode_signal(periodic, 1, periodic=True)
+    with pytest.raises(ParameterError, match="modes"):
+        mode_signal(box, 5, periodic=False)
 
 
 @pytest.mark.parametrize("sigma", [-0.03, 0.0, 0.02])
@@ -49,21 +45,46 @@ def test_fit_recovers_exponent_of_a_modulated_exponential(sigma: float) -> None:
     # a(t) = exp(sigma t) |sin(t) + 0.5 sin(2t)|: any shape within the period,
     # multiplied by exp(2 pi sigma) each period, as a Floquet mode is.
     rng = np.random.default_rng(0)
-    t = np.sort(rng.uniform(0, 30 * 2 * math.pi, 20000))
+    t = np.sort(rng.uniform(0, 30 * PERIOD, 20000))
     a = np.exp(sigma * t) * np.abs(np.sin(t) + 0.5 * np.sin(2 * t))
     ends, rms = per_period_rms(t, a)
     assert ends.size >= 29
-    fit = fit_growth(ends, rms, skip=2)
-    assert fit.exponent == pytest.approx(sigma, abs=2e-4)
-    assert fit.stopped == "end of run"
+    fit = fit_growth(ends, rms)
+    assert fit.found and fit.exponent == pytest.approx(sigma, abs=2e-4)
+    assert (fit.first_period, fit.last_period) == (4, ends.size)
 
 
-def test_fit_stops_at_saturation() -> None:
-    ends = np.arange(1, 31) * 2 * math.pi
-    rms = np.minimum(1e-4 * np.exp(0.05 * ends), 1e-2)
-    fit = fit_growth(ends, rms, skip=2, cap=5e-3, late=1.0)
-    assert fit.stopped == "saturated"
-    assert fit.exponent == pytest.approx(0.05, rel=1e-9)
+def test_a_decay_onto_a_floor_is_fitted_above_the_floor() -> None:
+    t = periods(40)
+    rng = np.random.default_rng(3)
+    # Two modes at first, then the slow one, then a floor with spikes
+    amplitude = 1e-2 * np.exp(-0.03 * t) + 5e-3 * np.exp(-0.3 * t)
+    amplitude = np.maximum(amplitude, 2e-5 * (1 + 3 * rng.random(t.size)))
+    fit = fit_growth(t, amplitude)
+    assert fit.found
+    assert fit.exponent == pytest.approx(-0.03, abs=1e-3)
+    # The window ends where the slow mode reaches the floor's mean level
+    reaches_floor = 1 + next(i for i, a in enumerate(1e-2 * np.exp(-0.03 * t)) if a < 5e-5)
+    assert fit.last_period <= reaches_floor
+    assert fit.first_period >= 4
+
+
+def test_a_growth_that_saturates_is_fitted_before_saturation() -> None:
+    t = periods(40)
+    linear = 1e-4 * np.exp(0.02 * t)
+    amplitude = linear / np.sqrt(1 + (linear / 1e-2) ** 2)
+    fit = fit_growth(t, amplitude)
+    assert fit.found and fit.exponent == pytest.approx(0.02, rel=0.05)
+    assert amplitude[fit.last_period - 1] < 0.8e-2
+
+
+def test_too_few_periods_or_noise_are_no_result() -> None:
+    t = periods(6)
+    fit = fit_growth(t[:5], np.exp(0.08 * t[:5]), skip=3)
+    assert not fit.found and math.isnan(fit.exponent) and math.isnan(fit.stderr)
+    assert "no 5 or more whole periods" in fit.reason
+    noisy = np.random.default_rng(1).lognormal(sigma=1.0, size=30)
+    assert not fit_growth(periods(30), noisy).found
 
 
 def test_history_kinds() -> None:
@@ -71,15 +92,3 @@ def test_history_kinds() -> None:
     assert classify_history([1.0, 1.02]) == "saturated"
     assert classify_history([1.0, 0.5]) == "decaying"
     assert classify_history([1.0]) == "unknown"
-
-
-def test_noise_floor_is_found_on_a_plateau_only() -> None:
-    ends = np.arange(1, 41) * 2 * math.pi
-    decaying = np.maximum(1e-3 * np.exp(-0.06 * ends), 2e-6 * (1 + 0.3 * np.sin(ends)))
-    floor = noise_floor(decaying)
-    assert 2e-6 < floor < 1e-5
-    fit = fit_growth(ends, decaying, skip=3, floor=floor)
-    assert fit.stopped == "noise floor"
-    assert fit.exponent == pytest.approx(-0.06, rel=1e-6)
-    # A growing mode has no plateau: the floor is the given minimum.
-    assert noise_floor(1e-4 * np.exp(0.01 * ends), minimum=1e-9) == 1e-9
