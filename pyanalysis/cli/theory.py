@@ -1,5 +1,8 @@
 """``python -m pyanalysis theory ...``: the command-line face of the linear theory.
 
+The paper's amplitude equation here; the full equations' own stability
+(``pde``, ``pde-onset``, ``pde-map``) in :mod:`pyanalysis.cli.theory_pde`.
+
 The computations it calls are pure (:mod:`pyanalysis.theory`), the figures
 are :mod:`pyanalysis.reports.theory`'s.  A result that is not finite (an
 overflow at extreme parameters) is refused as bad input, never printed.  It
@@ -18,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from pyanalysis.cli import theory_pde
 from pyanalysis.cli.options import folder, png_file
 from pyanalysis.errors import ParameterError, check_integer, check_nonnegative
 from pyanalysis.jsonout import dumps, output_folder
@@ -83,6 +87,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument("--methods", default="averaged,floquet",
                    help="criteria of the stability map (default averaged,floquet)")
     p.set_defaults(func=_checked(_cmd_all))
+
+    theory_pde.add_subcommands(sub, as_json)
 
 
 def _checked(command: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:

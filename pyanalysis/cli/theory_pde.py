@@ -1,0 +1,182 @@
+"""``python -m pyanalysis theory pde | pde-onset | pde-map``: the PDE's own stability.
+
+The x-uniform bouncing state of the full equations between slip (or
+periodic) side walls and the Floquet exponents of its horizontal modes
+(:mod:`pyanalysis.theory.pde_stability`), the drive at which the largest
+changes sign, and maps of it over the drive and one more parameter
+(:mod:`pyanalysis.pde_maps`, figures by :mod:`pyanalysis.reports.pde`).
+:func:`add_subcommands` registers them in the ``theory`` group.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from pyanalysis.cli.options import folder
+from pyanalysis.errors import ParameterError, check_integer, check_nonnegative
+from pyanalysis.jsonout import dumps
+
+__all__ = ["add_subcommands"]
+
+logger = logging.getLogger(__name__)
+
+
+def _values(name: str, text: str) -> list[float]:
+    """``a,b,c`` or ``start:stop:step`` (stop included) as floats."""
+    from pyanalysis.campaign.plan import parse_values
+
+    values = parse_values(name, text)
+    if not values or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                             for v in values):
+        raise ParameterError(name, text, "numbers: a,b,c or start:stop:step")
+    return [float(v) for v in values]
+
+
+def _modes(text: str) -> list[int]:
+    """Mode numbers, each an integer >= 1."""
+    return [check_integer("modes", round(v) if v == round(v) else v, 1)
+            for v in _values("modes", text)]
+
+
+def add_subcommands(sub: argparse._SubParsersAction, as_json: argparse.ArgumentParser) -> None:  # type: ignore[type-arg]
+    """Register ``pde``, ``pde-onset`` and ``pde-map`` under ``theory``."""
+    bed = argparse.ArgumentParser(add_help=False)
+    group = bed.add_argument_group("the bed and its box")
+    group.add_argument("--L", type=float, default=10.0, help="box width (default 10)")
+    group.add_argument("--H", type=float, default=10.0, help="box height (default 10)")
+    group.add_argument("--R", type=float, default=10.0, help="Reynolds number (default 10)")
+    group.add_argument("--T", type=float, default=10.0, help="granular temperature (default 10)")
+    group.add_argument("--b", type=float, default=0.0, help="excluded volume (default 0)")
+    group.add_argument("--chi", type=float, default=0.0, help="bulk viscosity ratio (default 0)")
+    group.add_argument("--sides", choices=("slip", "cyclic"), default="slip",
+                       help="side walls: k = m pi/L (slip) or 2 m pi/L (cyclic)")
+    group.add_argument("--modes", default="1", metavar="LIST",
+                       help="mode numbers m, a,b,c or start:stop:step (default 1)")
+    group.add_argument("--fineness", type=float, default=1.0,
+                       help="resolution over the one that resolves the shocks (default 1)")
+
+    p = sub.add_parser("pde", parents=[bed, as_json],
+                       help="Floquet exponents of the full equations' x-uniform bouncing state")
+    p.add_argument("--gamma", type=float, required=True, help="drive Gamma")
+    p.add_argument("--m", type=int, default=None, help="one mode (overrides --modes)")
+    p.add_argument("--k", type=float, default=None,
+                   help="one wavenumber instead of modes (k = 0: the x-uniform perturbations)")
+    p.add_argument("--nz", type=int, default=None, help="cells in z (with --steps)")
+    p.add_argument("--steps", type=int, default=None, help="steps a period (with --nz)")
+    p.add_argument("--count", type=int, default=3, help="multipliers per mode (default 3)")
+    p.set_defaults(func=_cmd_pde)
+
+    p = sub.add_parser("pde-onset", parents=[bed, as_json],
+                       help="Gamma where the largest PDE exponent changes sign")
+    p.add_argument("--range", default="1.0:3.2", dest="gamma_range",
+                   help="LOW:HIGH of Gamma (default 1.0:3.2)")
+    p.add_argument("--tol", type=float, default=1e-3, help="width of the final bracket")
+    p.add_argument("--scan", type=int, default=5, help="drives of the first pass (default 5)")
+    p.set_defaults(func=_cmd_onset)
+
+    p = sub.add_parser("pde-map", parents=[bed],
+                       help="the largest PDE exponent over Gamma and H, T, R, b or chi")
+    p.add_argument("--axis", required=True, choices=("H", "T", "R", "b", "chi"))
+    p.add_argument("--values", required=True, help="values of the axis: a,b,c or start:stop:step")
+    p.add_argument("--gamma", required=True, help="drives: a,b,c or start:stop:step")
+    p.add_argument("--workers", type=int, default=2, help="columns at once (default 2)")
+    p.add_argument("--out", type=folder, default=Path("results/pde"), help="output folder")
+    p.set_defaults(func=_cmd_map)
+
+
+def _bed(args: argparse.Namespace, gamma: float = 1.0) -> Any:
+    from pyanalysis.theory.pde_base import BedParameters
+
+    return BedParameters(gamma=gamma, H=args.H, R=args.R, T=args.T, b=args.b, chi=args.chi)
+
+
+def _mode_dict(e: Any) -> dict[str, Any]:
+    return {"m": e.m, "k": e.k, "exponent": e.exponent,
+            "multipliers": [{"abs": abs(m.multiplier), "arg": math.atan2(m.multiplier.imag,
+                                                                       m.multiplier.real),
+                             "exponent": m.exponent, "kind": m.kind} for m in e.modes]}
+
+
+def _cmd_pde(args: argparse.Namespace) -> int:
+    from pyanalysis.theory.pde_base import Grid, periodic_state
+    from pyanalysis.theory.pde_floquet import floquet_modes
+    from pyanalysis.theory.pde_stability import ModeExponent, pde_stability
+
+    params = _bed(args, args.gamma)
+    if (args.nz is None) != (args.steps is None):
+        raise ParameterError("nz", args.nz, "--nz and --steps together, or neither")
+    grid = Grid(args.nz, args.steps) if args.nz else Grid.resolving(params, args.fineness)
+    count = check_integer("count", args.count, 1)
+    modes = [check_integer("m", args.m, 1)] if args.m is not None else _modes(args.modes)
+    if args.k is not None:
+        check_nonnegative("k", args.k)
+    base = periodic_state(params, grid, tolerance=1e-9)
+    if args.k is not None:
+        result = floquet_modes(base, args.k, count=count)
+        exponents = [ModeExponent(0, args.k, result.modes)]
+    else:
+        exponents = list(pde_stability(params, modes, args.L, args.sides, grid, count,
+                                       base=base).exponents)
+    report = {"parameters": {"gamma": args.gamma, "L": args.L, "H": args.H, "R": args.R,
+                             "T": args.T, "b": args.b, "chi": args.chi, "sides": args.sides},
+              "grid": {"nz": grid.nz, "steps": grid.steps},
+              "base_state": base.summary() | {"periods_marched": base.periods_marched},
+              "modes": [_mode_dict(e) for e in exponents]}
+    if args.json:
+        print(dumps(report))
+        return 0
+    s = report["base_state"]
+    print(f"x-uniform bouncing state at Gamma = {args.gamma:g} ({grid.nz} cells, "
+          f"{grid.steps} steps a period, periodic to {s['periodicity']:.1e} after "
+          f"{s['periods_marched']} periods)")
+    print(f"  density max/min {s['density_ratio']:.4g}, Mach {s['mach']:.4g}, centre probe "
+          f"amplitude {s['probe_amplitude']:.4g} (phase {s['probe_phase']:+.4f} rad)")
+    for e in report["modes"]:
+        lead = e["multipliers"][0]
+        print(f"  m = {e['m']} (k = {e['k']:.5g}): exponent {e['exponent']:+.5f} "
+              f"(|mu| = {lead['abs']:.6f}, {lead['kind']})"
+              + "".join(f"; next {m['exponent']:+.5f} ({m['kind']})"
+                        for m in e["multipliers"][1:]))
+    return 0
+
+
+def _cmd_onset(args: argparse.Namespace) -> int:
+    from pyanalysis.theory.pde_stability import pde_onset
+
+    try:
+        low, high = (float(v) for v in args.gamma_range.split(":"))
+    except ValueError:
+        raise ParameterError("range", args.gamma_range, "LOW:HIGH, two numbers") from None
+    result = pde_onset(_bed(args), _modes(args.modes), low, high, args.tol, args.scan, args.L,
+                       args.sides, args.fineness,
+                       progress=lambda g, e, m: logger.info("Gamma %.4g: %.5f (m = %d)", g, e, m))
+    if args.json:
+        print(dumps({"found": result.found, "gamma_c": result.gamma_c,
+                     "bracket": result.bracket, "message": result.message,
+                     "samples": [{"gamma": g, "exponent": e, "m": m}
+                                 for g, e, m in result.samples]}))
+    else:
+        print(result.message)
+    return 0
+
+
+def _cmd_map(args: argparse.Namespace) -> int:
+    from pyanalysis.pde_maps import stability_map
+    from pyanalysis.reports.pde import plot_map
+
+    table = stability_map(args.out, args.axis, _values("values", args.values),
+                          _values("gamma", args.gamma), _modes(args.modes), _bed(args), args.L,
+                          args.sides, args.fineness, args.workers)
+    figure = plot_map(table, args.out / f"map_{args.axis}.png")
+    for c in table["columns"]:
+        where = (f"Gamma_c = {c['gamma_c']:.3f}" if c["gamma_c"] is not None else
+                 f"stable (largest {c['largest']:+.4f}, m = {c['mode']}, "
+                 f"at Gamma = {c['at_gamma']:g})")
+        print(f"{args.axis} = {c[args.axis]:g}: {where}", file=sys.stdout)
+    print(f"wrote {args.out / f'map_{args.axis}.json'} and {figure}")
+    return 0

@@ -1,0 +1,102 @@
+"""Figures of the PDE's own stability: the maps and the three levels of theory.
+
+The paper's two onsets (eq. 11 averaged, eq. 9 by Floquet) are drawn over
+the PDE's map where the map's axis is one of their parameters (T, R, chi);
+they do not depend on the box height H or on b.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["plot_map", "plot_levels"]
+
+
+def _paper_onsets(axis: str, values: list[float], base: dict[str, float],
+                  L: float) -> dict[str, list[float]]:
+    """Gamma_c of m = 1 from eq. 11 and eq. 9 at each value of the axis (NaN: none)."""
+    from pyanalysis.theory.onset import onset
+    from pyanalysis.theory.stability import ModelParameters
+
+    curves: dict[str, list[float]] = {"averaged (eq. 11)": [], "Floquet of eq. 9": []}
+    for value in values:
+        settings = {"R": base["R"], "T": base["T"], "chi": base["chi"]}
+        if axis in settings:
+            settings[axis] = value
+        params = ModelParameters(L=L, m=1, **settings)
+        for label, method in zip(curves, ("averaged", "floquet")):
+            result = onset(params, method, xtol=1e-4)
+            curves[label].append(result.gamma_c if result.found else math.nan)
+    return curves
+
+
+def plot_map(table: dict[str, Any], path: str | Path) -> Path:
+    """The largest exponent over (Gamma, axis), its zero contour and the paper's onsets."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import TwoSlopeNorm
+
+    from pyanalysis.pde_maps import exponent_grid
+
+    path = Path(path)
+    axis, values, gammas = table["axis"], table["values"], table["gammas"]
+    grid = exponent_grid(table)
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    finite = grid[np.isfinite(grid)]
+    low = min(float(finite.min()), -1e-3) if finite.size else -1.0
+    high = max(float(finite.max()), 1e-3) if finite.size else 1.0
+    mesh = ax.pcolormesh(gammas, values, grid, shading="nearest", cmap="RdBu_r",
+                         norm=TwoSlopeNorm(0.0, low, high))
+    fig.colorbar(mesh, ax=ax, label="largest growth exponent (per unit time)")
+    if finite.size and finite.min() < 0 < finite.max() and min(grid.shape) > 1:
+        ax.contour(gammas, values, grid, levels=[0.0], colors="k", linewidths=1.5)
+    for (label, curve), style in zip(_paper_onsets(axis, values, table["base"],
+                                                    table["L"]).items(), ("--", ":")):
+        ax.plot(curve, values, "k" + style, label=f"paper's onset, m = 1, {label}")
+    if axis in ("H", "T", "R") and min(values) > 0:
+        ax.set_yscale("log")
+    ax.set_xlabel("Gamma")
+    ax.set_ylabel(axis)
+    ax.set_title(f"PDE Floquet: largest exponent over m = {min(table['modes'])}.."
+                 f"{max(table['modes'])} ({table['sides']} sides, L = {table['L']:g})",
+                 fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_levels(rows: list[dict[str, Any]], path: str | Path) -> Path:
+    """Exponent against Gamma for m = 1 and 2: averaged, eq. 9 Floquet and the PDE.
+
+    ``rows`` hold ``gamma`` and, per m, ``averaged``, ``eq9`` and ``pde``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    gammas = [r["gamma"] for r in rows]
+    for ax, m in zip(axes, ("1", "2")):
+        for key, label, style in (("averaged", "averaged (eq. 11 weighting)", "--"),
+                                  ("eq9", "Floquet of eq. 9 (max over q)", ":"),
+                                  ("pde", "PDE Floquet (this model)", "-o")):
+            ax.plot(gammas, [r[m][key] for r in rows], style, ms=3, label=label)
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_title(f"m = {m}")
+        ax.set_xlabel("Gamma")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("growth exponent (per unit time)")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -1,0 +1,56 @@
+"""``theory pde``, ``pde-onset`` and ``pde-map`` on a coarse, viscous bed (seconds each)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from pyanalysis.cli import main
+
+COARSE = ["--R", "1", "--fineness", "0.5"]
+
+
+def test_pde_prints_the_base_state_and_the_modes(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["theory", "pde", "--gamma", "1.2", "--modes", "1,2", "--json", *COARSE]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["grid"] == {"nz": 48, "steps": 208}
+    assert report["base_state"]["periodicity"] <= 1e-9
+    assert report["base_state"]["density_ratio"] > 1
+    assert [m["m"] for m in report["modes"]] == [1, 2]
+    for mode in report["modes"]:
+        lead = mode["multipliers"][0]
+        assert mode["exponent"] == lead["exponent"] < 0
+        assert lead["kind"] in ("real positive", "real negative", "complex")
+
+
+def test_pde_onset_says_when_the_sign_does_not_change(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["theory", "pde-onset", "--range", "1.1:1.3", "--scan", "2", *COARSE]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("no sign change for 1.1 <= Gamma <= 1.3: the largest exponent "
+                          "stays negative")
+
+
+def test_pde_map_writes_its_table_and_figure(tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["theory", "pde-map", "--axis", "H", "--values", "5", "--gamma", "1.2,1.4",
+                 "--workers", "1", "--out", str(tmp_path), *COARSE]) == 0
+    table = json.loads((tmp_path / "map_H.json").read_text())
+    assert len(table["points"]) == 2 and table["columns"][0]["gamma_c"] is None
+    assert (tmp_path / "map_H.png").read_bytes()[:4] == b"\x89PNG"
+    assert "H = 5: stable (largest" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    (["pde", "--gamma", "1.2", "--modes", "0"], "modes"),
+    (["pde", "--gamma", "1.2", "--b", "2"], "b = 2"),
+    (["pde", "--gamma", "1.2", "--nz", "100"], "--nz and --steps"),
+    (["pde-onset", "--range", "1.3:1.1"], "high"),
+    (["pde-map", "--axis", "H", "--values", "", "--gamma", "1.2"], "values"),
+])
+def test_bad_input_is_one_line_and_exit_2(args: list[str], named: str,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["theory", *args]) == 2
+    err = capsys.readouterr().err
+    assert named in err and len(err.strip().splitlines()) == 1
