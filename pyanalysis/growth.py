@@ -40,6 +40,9 @@ __all__ = [
     "HISTORY_KINDS",
     "mode_signal",
     "per_period_rms",
+    "FLOOR_DROP",
+    "FLOOR_MARGIN",
+    "solver_floor",
     "fit_growth",
     "classify_history",
 ]
@@ -177,6 +180,33 @@ def _line_fit(t: NDArray[np.float64], y: NDArray[np.float64]) -> tuple[float, fl
             abs(float(curvature)) / 4)
 
 
+#: A floor lies at least this far below the largest amplitude ...
+FLOOR_DROP = 1e-2
+#: ... and is left out of the fit up to this factor above it.
+FLOOR_MARGIN = 10.0
+
+
+def solver_floor(rms: ArrayLike) -> float | None:
+    """The level at which a decaying mode has levelled off, or None.
+
+    The last quarter of the periods (three at least) is a floor when it is
+    flat (within a factor 3) and lies below :data:`FLOOR_DROP` of the largest
+    amplitude: the mode has decayed by decades onto the level at which the
+    solver's own asymmetries feed it (1e-8 of the density in a periodic box,
+    about 1e-6 between walls).  A mode that stays near its start, however
+    slowly it decays, has none.
+    """
+    r = np.asarray(rms, dtype=float)
+    r = r[np.isfinite(r) & (r > 0)]
+    if r.size < 8:
+        return None
+    tail = r[-max(3, r.size // 4):]
+    level = float(np.median(tail))
+    if tail.max() <= 3 * tail.min() and level < FLOOR_DROP * r.max():
+        return level
+    return None
+
+
 def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 3, min_periods: int = 5,
                max_residual: float = 0.05) -> GrowthFit:
     """Fit ``rms_k = c exp(sigma t_k)`` over the longest window that is an exponential.
@@ -188,7 +218,9 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 3, min_periods: 
     skip : int
         Periods always left out at the start.
     min_periods : int
-        The shortest window that counts as a result, ``>= 3``.
+        The shortest window that counts as a result, ``>= 3``.  Periods on
+        the solver's floor (:func:`solver_floor`), up to :data:`FLOOR_MARGIN`
+        above it, are no part of any window.
     max_residual : float
         Largest RMS residual of ln(rms) about the line (0.05: each period
         within about 5% of the exponential), and largest bend: the best
@@ -207,6 +239,9 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 3, min_periods: 
     min_periods = check_integer("min_periods", min_periods, 3)
     max_residual = check_positive("max_residual", max_residual)
     usable = np.isfinite(r) & (r > 0)
+    floor = solver_floor(r[skip:])
+    if floor is not None:
+        usable &= r > FLOOR_MARGIN * floor
     y = np.log(np.where(usable, r, 1.0))
     best: tuple[int, float, int, int, tuple[float, float, float, float]] | None = None
     for first in range(skip, t.size - min_periods + 1):

@@ -92,3 +92,18 @@ def test_history_kinds() -> None:
     assert classify_history([1.0, 1.02]) == "saturated"
     assert classify_history([1.0, 0.5]) == "decaying"
     assert classify_history([1.0]) == "unknown"
+
+
+def test_a_long_floor_does_not_outvote_a_shorter_decay() -> None:
+    """A decay over five decades whose rate beats (a complex pair), then a flat
+    floor longer than any clean stretch of the decay: the floor is no result."""
+    t = periods(40)
+    decay = 1.3e-3 * np.exp(-0.075 * t) * (1 + 0.15 * np.sin(0.9 * t))
+    rng = np.random.default_rng(5)
+    amplitude = np.maximum(decay, 1.5e-8 * (1 + 0.2 * rng.random(t.size)))
+    fit = fit_growth(t, amplitude)
+    assert fit.found and fit.exponent == pytest.approx(-0.075, abs=0.01)
+    assert amplitude[fit.last_period - 1] > 1.5e-7
+    # A mode that stays near its start has no floor, however flat
+    flat = 9e-4 * np.exp(-4e-4 * t)
+    assert fit_growth(t, flat).exponent == pytest.approx(-4e-4, rel=1e-6)
