@@ -27,8 +27,9 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 from scipy.linalg import solve_banded
 
-from pyanalysis.theory.pde_base import (_GAMMA_WEIGHT, _HALF_GAMMA, _START_WEIGHT,
-                                        BedParameters, Grid, derivatives, periodic_state)
+from pyanalysis.theory.pde_base import periodic_state
+from pyanalysis.theory.pde_params import BedParameters, Grid
+from pyanalysis.theory.pde_scheme import _GAMMA_WEIGHT, _HALF_GAMMA, _START_WEIGHT, derivatives
 from pyanalysis.theory.pde_floquet import PeriodMap, _apply, _linear_jacobian, floquet_modes
 from pyanalysis.theory.pde_stability import pde_stability, wavenumber
 

@@ -27,7 +27,8 @@ import numpy as np
 
 from pyanalysis import jsonout
 from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
-from pyanalysis.theory.pde_base import BedParameters, Grid, periodic_state
+from pyanalysis.theory.pde_base import periodic_state
+from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_stability import pde_stability
 
 __all__ = ["AXES", "column", "crossing", "stability_map", "largest_exponent", "exponent_grid"]

@@ -90,7 +90,7 @@ def add_subcommands(sub: argparse._SubParsersAction, as_json: argparse.ArgumentP
 
 
 def _bed(args: argparse.Namespace, gamma: float = 1.0) -> Any:
-    from pyanalysis.theory.pde_base import BedParameters
+    from pyanalysis.theory.pde_params import BedParameters
 
     return BedParameters(gamma=gamma, H=args.H, R=args.R, T=args.T, b=args.b, chi=args.chi)
 
@@ -103,7 +103,8 @@ def _mode_dict(e: Any) -> dict[str, Any]:
 
 
 def _cmd_pde(args: argparse.Namespace) -> int:
-    from pyanalysis.theory.pde_base import Grid, periodic_state
+    from pyanalysis.theory.pde_base import periodic_state
+    from pyanalysis.theory.pde_params import Grid
     from pyanalysis.theory.pde_floquet import floquet_modes
     from pyanalysis.theory.pde_stability import ModeExponent, pde_stability
 

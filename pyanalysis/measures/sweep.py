@@ -13,7 +13,6 @@ period-averaged flow (meshio) for other tools.
 from __future__ import annotations
 
 import logging
-import math
 from pathlib import Path
 from typing import Any, Protocol
 

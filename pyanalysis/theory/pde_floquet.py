@@ -40,11 +40,11 @@ from scipy.linalg.lapack import dgbtrf, dgbtrs
 from scipy.sparse.linalg import LinearOperator, eigs, gmres
 
 from pyanalysis.errors import ParameterError, check_in_range, check_integer
-from pyanalysis.theory.pde_base import (
+from pyanalysis.theory.pde_base import BaseState
+from pyanalysis.theory.pde_scheme import (
     _GAMMA_WEIGHT,
     _HALF_GAMMA,
     _START_WEIGHT,
-    BaseState,
     Derivatives,
     derivatives,
 )

@@ -19,7 +19,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
-from pyanalysis.theory.pde_base import BaseState, BedParameters, Grid, periodic_state
+from pyanalysis.theory.pde_base import BaseState, periodic_state
+from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_floquet import FloquetMode, floquet_modes
 
 __all__ = [

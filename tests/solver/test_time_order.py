@@ -8,7 +8,6 @@ cancels from the difference of two successive runs, which falls as dt^p.
 from __future__ import annotations
 
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np

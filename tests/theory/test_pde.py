@@ -13,8 +13,9 @@ import pytest
 
 from pyanalysis.errors import ParameterError
 from pyanalysis.theory.continuum import shear_decay_rate, standing_wave
-from pyanalysis.theory.pde_base import (BaseState, BedParameters, Grid, hydrostatic_state,
-                                        march, periodic_state)
+from pyanalysis.theory.pde_base import BaseState, hydrostatic_state, periodic_state
+from pyanalysis.theory.pde_params import BedParameters, Grid
+from pyanalysis.theory.pde_scheme import march
 from pyanalysis.theory.pde_floquet import PeriodMap, floquet_modes, linear_size
 
 

@@ -1,0 +1,131 @@
+"""The parameters and the resolution of the x-uniform bouncing state.
+
+Pure: :class:`BedParameters` (the physics, in the paper's units g = omega =
+1, checked on construction) and :class:`Grid` (cells over the height, steps
+a period, and the grid that resolves the shocks of given parameters), used
+by :mod:`pyanalysis.theory.pde_scheme` and the modules built on it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pyanalysis.errors import check_in_range, check_integer, check_positive
+
+__all__ = ["BedParameters", "Grid"]
+
+Array = NDArray[np.float64]
+
+@dataclass(frozen=True)
+class BedParameters:
+    """The physics of the x-uniform state, in the paper's units (g = omega = 1).
+
+    Attributes
+    ----------
+    gamma : float
+        Drive, ``Gamma >= 0``.
+    H : float
+        Height of the box, ``H > 0``.
+    R : float
+        Reynolds number, ``nu = 1/R``, ``R > 0``.
+    T : float
+        Granular temperature, ``T > 0``.
+    b : float
+        Excluded volume, ``0 <= b < 1/rho_mean``.
+    chi : float
+        Bulk-viscosity ratio, ``chi >= 0``.
+    rho_mean : float
+        Mean density (the template's ``rho0``), ``rho_mean > 0``.
+    g : float
+        Gravity: 1 in the paper's units; 0 switches it off (with the drive),
+        for checks against the closed forms of sound and shear waves.
+    """
+
+    gamma: float
+    H: float = 10.0
+    R: float = 10.0
+    T: float = 10.0
+    b: float = 0.0
+    chi: float = 0.0
+    rho_mean: float = 1.0
+    g: float = 1.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "gamma", check_in_range("gamma", self.gamma, 0.0, math.inf,
+                                                          low_inclusive=True))
+        for name in ("H", "R", "T", "rho_mean"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        object.__setattr__(self, "chi", check_in_range("chi", self.chi, 0.0, math.inf,
+                                                        low_inclusive=True))
+        object.__setattr__(self, "b", check_in_range("b", self.b, 0.0, 1.0 / self.rho_mean,
+                                                      low_inclusive=True))
+        object.__setattr__(self, "g", check_in_range("g", self.g, 0.0, 1.0, low_inclusive=True,
+                                                      high_inclusive=True))
+
+    @property
+    def nu(self) -> float:
+        """Kinematic viscosity 1/R."""
+        return 1.0 / self.R
+
+    def pressure(self, rho: Array) -> Array:
+        """The closure P = T rho/(1 - b rho)."""
+        return self.T * rho / (1.0 - self.b * rho)
+
+    def pressure_slope(self, rho: Array) -> Array:
+        """dP/drho = T/(1 - b rho)^2, the squared sound speed."""
+        return self.T / (1.0 - self.b * rho) ** 2
+
+    def pressure_curvature(self, rho: Array) -> Array:
+        """d2P/drho2 = 2 b T/(1 - b rho)^3."""
+        return 2.0 * self.b * self.T / (1.0 - self.b * rho) ** 3
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The resolution: ``nz`` cells over the height, ``steps`` steps a period.
+
+    Attributes
+    ----------
+    nz : int
+        Cells, ``nz >= 4``.
+    steps : int
+        Steps per drive period 2 pi, ``steps >= 8``.
+    """
+
+    nz: int = 800
+    steps: int = 1600
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "nz", check_integer("nz", self.nz, 4))
+        object.__setattr__(self, "steps", check_integer("steps", self.steps, 8))
+
+    @property
+    def dt(self) -> float:
+        """The time step 2 pi/steps."""
+        return 2.0 * math.pi / self.steps
+
+    def spacing(self, H: float) -> float:
+        """Cell height H/nz."""
+        return H / self.nz
+
+    @classmethod
+    def resolving(cls, params: BedParameters, fineness: float = 1.0) -> Grid:
+        """The grid that resolves the shocks of ``params``.
+
+        A shock is about nu (1 + chi)/c wide (c at the mean density): the cell
+        is 0.4 of that, and the step the time sound takes to cross two cells,
+        at least 400 a period; both over ``fineness``, rounded up to multiples
+        of 16.  For the paper's scene (nu = 0.1, c = 3.16) that is 800 cells
+        and 800 steps a period, where the exponents have converged in the
+        step to 6e-4 of their value (README).
+        """
+        fineness = check_positive("fineness", fineness)
+        c = math.sqrt(float(params.pressure_slope(np.array(params.rho_mean))))
+        h = 0.4 * params.nu * (1.0 + params.chi) / c / fineness
+        nz = 16 * math.ceil(params.H / h / 16 - 1e-9)
+        steps = 16 * math.ceil(max(400 * fineness, math.pi * c * nz / params.H) / 16 - 1e-9)
+        return cls(nz, steps)

@@ -1,0 +1,280 @@
+"""The discretisation of the x-uniform equations: one step, and a march over periods.
+
+Pure numpy/scipy, no I/O.  With slip or periodic side walls the model's
+bouncing state depends on the height z and the time only: a density
+``rho(z, t)`` and a vertical velocity ``w(z, t)`` between the plate (z = 0)
+and the lid (z = H) of the box, in the box frame,
+
+    d(rho)/dt + d(rho w)/dz = 0
+    dw/dt + w dw/dz = Gamma sin t - 1 - (1/rho) dP/dz + nu (1 + chi) d2w/dz2
+    P = T rho/(1 - b rho),   nu = 1/R,   w = 0 at z = 0 and z = H,
+
+the equations vibratedBedFoam integrates, restricted to x-uniform fields.
+The shocks that cross the box twice a period are resolved by the physical
+viscosity (their width is of order nu/c, 0.03 for the paper's scene), so a
+central scheme converges to the solution of the equations themselves:
+
+- space: finite volumes on a staggered grid, rho at the centres of ``nz``
+  cells and w on the faces; central fluxes rho_f w with the face density the
+  mean of its cells; second order;
+- time: TR-BDF2 (a trapezoidal stage to t + gamma h, then BDF2 to t + h,
+  gamma = 2 - sqrt 2): one-step, second order and L-stable, so that the
+  one-period map is a map of the state alone; every stage is solved by
+  Newton's method with the exact banded Jacobian.
+
+The state vector interleaves the unknowns cell by cell, ``(rho_0, w_1,
+rho_1, w_2, ..., w_{nz-1}, rho_{nz-1})``, so that every Jacobian is banded
+with two diagonals on each side.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg.lapack import dgbtrf, dgbtrs
+
+from pyanalysis.errors import ParameterError, check_integer
+from pyanalysis.theory.pde_params import BedParameters, Grid
+
+__all__ = [
+    "TRBDF2_GAMMA",
+    "Derivatives",
+    "right_hand_side",
+    "derivatives",
+    "step",
+    "march",
+]
+
+logger = logging.getLogger(__name__)
+
+Array = NDArray[np.float64]
+
+#: The trapezoidal stage's share of a TR-BDF2 step: with 2 - sqrt 2 both
+#: stages solve a system with the same coefficient gamma/2 in front of h J.
+TRBDF2_GAMMA = 2.0 - math.sqrt(2.0)
+_HALF_GAMMA = TRBDF2_GAMMA / 2.0
+_GAMMA_WEIGHT = 1.0 / (TRBDF2_GAMMA * (2.0 - TRBDF2_GAMMA))
+_START_WEIGHT = (1.0 - TRBDF2_GAMMA) ** 2 * _GAMMA_WEIGHT
+
+_NEWTON_TOLERANCE = 1e-12
+_NEWTON_ITERATIONS = 20
+
+
+def _split(y: Array, nz: int) -> tuple[Array, Array]:
+    """Densities of the cells and velocities of all faces (zero on the walls),
+    along the last axis of ``y``."""
+    w = np.zeros(y.shape[:-1] + (nz + 1,))
+    w[..., 1:nz] = y[..., 1::2]
+    return y[..., 0::2], w
+
+
+def _join(rho: Array, w: Array) -> Array:
+    y = np.empty(2 * rho.size - 1)
+    y[0::2] = rho
+    y[1::2] = w[1:-1]
+    return y
+
+
+
+def right_hand_side(y: Array, t: float, params: BedParameters, h: float) -> Array:
+    """d y/dt of the semi-discrete equations at time ``t``."""
+    nz = (y.size + 1) // 2
+    rho, w = _split(y, nz)
+    rho_face = 0.5 * (rho[:-1] + rho[1:])
+    flux = np.zeros(nz + 1)
+    flux[1:-1] = rho_face * w[1:-1]
+    p = params.pressure(rho)
+    wi = w[1:-1]
+    dw = (-wi * (w[2:] - w[:-2]) / (2.0 * h)
+          + params.g * (params.gamma * math.sin(t) - 1.0)
+          - (p[1:] - p[:-1]) / (h * rho_face)
+          + params.nu * (1.0 + params.chi) * (w[2:] - 2.0 * wi + w[:-2]) / h**2)
+    out = np.empty_like(y)
+    out[0::2] = -(flux[1:] - flux[:-1]) / h
+    out[1::2] = dw
+    return out
+
+
+@dataclass(frozen=True)
+class Derivatives:
+    """The partial derivatives of the semi-discrete equations at one state.
+
+    Mass of cell j (``mass_*``, length nz): with respect to rho_{j-1},
+    rho_j, rho_{j+1}, w_j and w_{j+1}.  Momentum of interior face i
+    (``mom_*``, length nz - 1, face i between cells i-1 and i): with
+    respect to w_{i-1}, w_i, w_{i+1}, rho_{i-1} and rho_i.  Entries that
+    reach past a wall are zero.  Also the base fields that the transverse
+    terms of the linear problem need.
+    """
+
+    mass_rho_below: Array
+    mass_rho: Array
+    mass_rho_above: Array
+    mass_w_below: Array
+    mass_w_above: Array
+    mom_w_below: Array
+    mom_w: Array
+    mom_w_above: Array
+    mom_rho_below: Array
+    mom_rho_above: Array
+    rho: Array = field(repr=False)
+    w: Array = field(repr=False)
+    sound2: Array = field(repr=False)
+
+
+def derivatives(y: Array, params: BedParameters, h: float) -> Derivatives:
+    """The Jacobian of :func:`right_hand_side` at state ``y``, entry by entry.
+
+    ``y`` may hold several states along its leading axes; every entry then
+    has the same leading axes.
+    """
+    nz = (y.shape[-1] + 1) // 2
+    rho, w = _split(y, nz)
+    rho_face = 0.5 * (rho[..., :-1] + rho[..., 1:])
+    p = params.pressure(rho)
+    c2 = params.pressure_slope(rho)
+
+    def padded(values: Array, below: bool) -> Array:
+        """Cell entries that reach the cell below (above): none for the first (last)."""
+        out = np.zeros(rho.shape)
+        if below:
+            out[..., 1:] = values
+        else:
+            out[..., :-1] = values
+        return out
+
+    # Mass: -(F_{j+1} - F_j)/h with F_i = (rho_{i-1} + rho_i) w_i/2
+    inner = w[..., 1:nz]
+    mass_rho_below = padded(0.5 * inner / h, True)
+    mass_rho_above = padded(-0.5 * inner / h, False)
+    mass_rho = -0.5 * (w[..., 1:] - w[..., :-1]) / h
+    mass_w_below = padded(rho_face / h, True)
+    mass_w_above = padded(-rho_face / h, False)
+    # Momentum at the interior faces; w_0 and w_nz are the walls'
+    nu = params.nu * (1.0 + params.chi)
+    gradient = (p[..., 1:] - p[..., :-1]) / h
+    mom_w_below = inner / (2.0 * h) + nu / h**2
+    mom_w_above = -inner / (2.0 * h) + nu / h**2
+    mom_w_below[..., 0] = 0.0
+    mom_w_above[..., -1] = 0.0
+    mom_w = -(w[..., 2:] - w[..., :-2]) / (2.0 * h) - 2.0 * nu / h**2
+    mom_rho_below = c2[..., :-1] / (h * rho_face) + 0.5 * gradient / rho_face**2
+    mom_rho_above = -c2[..., 1:] / (h * rho_face) + 0.5 * gradient / rho_face**2
+    return Derivatives(mass_rho_below, mass_rho, mass_rho_above, mass_w_below, mass_w_above,
+                       mom_w_below, mom_w, mom_w_above, mom_rho_below, mom_rho_above,
+                       rho=rho, w=w, sound2=c2)
+
+
+def _bands(d: Derivatives, scale: float) -> Array:
+    """I - scale J in LAPACK band storage, two diagonals either side.
+
+    Row 2 - o of the band holds the entries A[i, i + o].  Mass rows (2j) and
+    momentum rows (2i - 1) alternate, so each diagonal takes the mass
+    entries in the columns of one parity and the momentum entries in the
+    other's.
+    """
+    nz = d.rho.size
+    ab = np.zeros((5, 2 * nz - 1))
+    ab[4, 0:2 * nz - 3:2] = d.mass_rho_below[1:]
+    ab[2, 0::2] = d.mass_rho
+    ab[0, 2::2] = d.mass_rho_above[:-1]
+    ab[3, 1::2] = d.mass_w_below[1:]
+    ab[1, 1::2] = d.mass_w_above[:-1]
+    ab[4, 1:2 * nz - 4:2] = d.mom_w_below[1:]
+    ab[2, 1::2] = d.mom_w
+    ab[0, 3::2] = d.mom_w_above[:-1]
+    ab[3, 0:2 * nz - 3:2] = d.mom_rho_below
+    ab[1, 2::2] = d.mom_rho_above
+    ab *= -scale
+    ab[2] += 1.0
+    return ab
+
+
+def _factorise(y: Array, params: BedParameters, h: float, scale: float) -> tuple[Array, Array]:
+    """LU factors of I - scale J(y), for LAPACK's banded solver."""
+    system = np.zeros((7, y.size))
+    system[2:] = _bands(derivatives(y, params, h), scale)
+    lu, pivots, info = dgbtrf(system, 2, 2, overwrite_ab=True)
+    if info != 0:
+        raise ParameterError("state", "a stage matrix", "a regular system",
+                             f"LAPACK dgbtrf info {info}")
+    return lu, pivots
+
+
+def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float,
+                 scale: float) -> Array:
+    """Solve ``y - scale f(y, t) = rhs`` from the guess ``y``.
+
+    Newton's method with the Jacobian of the guess (refreshed when the
+    iteration slows): the guesses of :func:`step` are second-order
+    accurate, so that a few corrections reach round-off.
+    """
+    factors = _factorise(y, params, h, scale)
+    previous = math.inf
+    for iteration in range(_NEWTON_ITERATIONS):
+        residual = y - scale * right_hand_side(y, t, params, h) - rhs
+        correction, _ = dgbtrs(*factors[:1], 2, 2, residual, factors[1])
+        y = y - correction
+        size = np.max(np.abs(correction))
+        if size <= _NEWTON_TOLERANCE * max(1.0, np.max(np.abs(y))):
+            if np.all(np.isfinite(y)) and np.min(y[0::2]) > 0:
+                return y
+            break
+        if not np.isfinite(size):
+            break
+        if size > 0.1 * previous:
+            factors = _factorise(y, params, h, scale)
+        previous = size
+    rho = y[0::2]
+    raise ParameterError("steps", f"a step at t = {t:.6g}",
+                         "more steps per period or more cells",
+                         "the stage equations did not converge" if np.all(np.isfinite(y))
+                         else "the state is not finite"
+                         + (f" (smallest rho {np.min(rho):.3g})" if np.all(np.isfinite(rho))
+                            else ""))
+
+
+def step(y: Array, t: float, params: BedParameters, grid: Grid) -> tuple[Array, Array]:
+    """One TR-BDF2 step from ``(y, t)``: the stage state at t + gamma h and the new state."""
+    h = grid.spacing(params.H)
+    dt = grid.dt
+    scale = _HALF_GAMMA * dt
+    rate = right_hand_side(y, t, params, h)
+    # Guesses: an Euler step to the stage, then the line through y and the stage
+    stage = _solve_stage(y + TRBDF2_GAMMA * dt * rate, y + scale * rate,
+                         t + TRBDF2_GAMMA * dt, params, h, scale)
+    new = _solve_stage(y + (stage - y) / TRBDF2_GAMMA, _GAMMA_WEIGHT * stage - _START_WEIGHT * y,
+                       t + dt, params, h, scale)
+    return stage, new
+
+
+def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,
+          record: bool = False) -> tuple[Array, Array | None, Array | None]:
+    """March ``periods`` whole periods from t = 0.
+
+    Returns
+    -------
+    y : array
+        The state after the last period.
+    states, stages : array, shape (steps + 1, n) and (steps, n), or None
+        With ``record``: the states at every step of the last period (from
+        t = 0 to 2 pi) and its TR-BDF2 stage states.
+    """
+    periods = check_integer("periods", periods, 1)
+    states = stages = None
+    for p in range(periods):
+        keep = record and p == periods - 1
+        if keep:
+            states = np.empty((grid.steps + 1, y.size))
+            stages = np.empty((grid.steps, y.size))
+            states[0] = y
+        for n in range(grid.steps):
+            stage, y = step(y, n * grid.dt, params, grid)
+            if keep:
+                stages[n] = stage
+                states[n + 1] = y
+    return y, states, stages
