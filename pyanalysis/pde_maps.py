@@ -27,11 +27,14 @@ import numpy as np
 
 from pyanalysis import jsonout
 from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
+from pyanalysis.theory.floquet import floquet_peak
 from pyanalysis.theory.pde_base import periodic_state
 from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_stability import pde_stability
+from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q
 
-__all__ = ["AXES", "column", "crossing", "stability_map", "largest_exponent", "exponent_grid"]
+__all__ = ["AXES", "column", "crossing", "stability_map", "largest_exponent", "exponent_grid",
+           "theory_levels"]
 
 logger = logging.getLogger(__name__)
 
@@ -175,3 +178,38 @@ def exponent_grid(table: dict[str, Any]) -> np.ndarray:
         if "largest" in p:
             grid[table["values"].index(p[axis]), table["gammas"].index(p["gamma"])] = p["largest"]
     return grid
+
+
+def theory_levels(table: dict[str, Any], value: float,
+                  modes: Sequence[int] = (1, 2)) -> list[dict[str, Any]]:
+    """The PDE's exponents along one column of a map beside the paper's two theories.
+
+    Per drive and mode: ``averaged`` (the growth rate of the averaged
+    coefficients, maximised over the vertical wavenumber q), ``eq9`` (the
+    Floquet exponent of eq. 9, maximised over q) and ``pde`` (the map's).  The
+    paper's layer has no top wall and no excluded volume, so H and b enter only
+    the PDE; both theories need a flight (Gamma > 1) and are None below it.
+    """
+    axis = table["axis"]
+    value = float(value)
+    points = sorted((p for p in table["points"] if p[axis] == value and "exponents" in p),
+                    key=lambda p: p["gamma"])
+    if not points:
+        raise ParameterError("value", value, f"a column of the map: {axis} in {table['values']}")
+    missing = [m for m in modes if str(m) not in points[0]["exponents"]]
+    if missing:
+        raise ParameterError("modes", list(modes), f"modes of the map: {table['modes']}")
+    bed = table["base"] | {axis: value}
+    rows = []
+    for p in points:
+        row: dict[str, Any] = {"gamma": p["gamma"]}
+        for m in modes:
+            theory = ModelParameters(R=bed["R"], T=bed["T"], L=table["L"], chi=bed["chi"], m=m)
+            flight = p["gamma"] > 1.0
+            row[str(m)] = {
+                "averaged": maximise_over_q(lambda q: growth_rate_averaged(q, p["gamma"], theory),
+                                            3.0).value if flight else None,
+                "eq9": floquet_peak(p["gamma"], theory).value if flight else None,
+                "pde": p["exponents"][str(m)]}
+        rows.append(row)
+    return rows

@@ -11,6 +11,7 @@ changes sign, and maps of it over the drive and one more parameter
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 import math
 import sys
@@ -87,6 +88,45 @@ def add_subcommands(sub: argparse._SubParsersAction, as_json: argparse.ArgumentP
     p.add_argument("--workers", type=int, default=2, help="columns at once (default 2)")
     p.add_argument("--out", type=folder, default=Path("results/pde"), help="output folder")
     p.set_defaults(func=_cmd_map)
+
+    p = sub.add_parser("pde-levels",
+                       help="one column of a PDE map beside the paper's averaged and eq. 9 theories")
+    p.add_argument("--map", required=True, type=Path, dest="map_file",
+                   help="a map_<axis>.json written by pde-map")
+    p.add_argument("--value", required=True, type=float, help="the column: the axis' value")
+    p.add_argument("--modes", default="1,2", metavar="LIST", help="mode numbers (default 1,2)")
+    p.add_argument("--out", type=folder, default=Path("results/pde"), help="output folder")
+    p.set_defaults(func=_cmd_levels)
+
+
+def _cmd_levels(args: argparse.Namespace) -> int:
+    from pyanalysis import jsonout
+    from pyanalysis.pde_maps import theory_levels
+    from pyanalysis.reports.pde import plot_levels
+
+    try:
+        table = json.loads(args.map_file.read_text())
+    except (OSError, ValueError) as exc:
+        raise ParameterError("map", str(args.map_file), "a map_<axis>.json written by pde-map",
+                             str(exc)) from None
+    rows = theory_levels(table, args.value, _modes(args.modes))
+    args.out.mkdir(parents=True, exist_ok=True)
+    jsonout.write(args.out / "levels.json", {"axis": table["axis"], "value": args.value,
+                                             "base": table["base"],
+                                             "fineness": table["fineness"], "rows": rows})
+    figure = plot_levels(rows, args.out / "levels.png")
+
+    def cell(v: float | None) -> str:
+        return "-" if v is None else f"{v:+.4f}"
+
+    print("Gamma  " + "  ".join(f"m={m}: averaged   eq. 9      PDE    " for m in rows[0]
+                                 if m != "gamma"))
+    for r in rows:
+        print(f"{r['gamma']:<6g} " + "  ".join(
+            f"{cell(r[m]['averaged']):>9} {cell(r[m]['eq9']):>9} {cell(r[m]['pde']):>9}    "
+            for m in r if m != "gamma"))
+    print(f"wrote {args.out / 'levels.json'} and {figure}")
+    return 0
 
 
 def _bed(args: argparse.Namespace, gamma: float = 1.0) -> Any:

@@ -74,22 +74,27 @@ def plot_map(table: dict[str, Any], path: str | Path) -> Path:
 
 
 def plot_levels(rows: list[dict[str, Any]], path: str | Path) -> Path:
-    """Exponent against Gamma for m = 1 and 2: averaged, eq. 9 Floquet and the PDE.
+    """Exponent against Gamma per mode: averaged, eq. 9 Floquet and the PDE.
 
-    ``rows`` hold ``gamma`` and, per m, ``averaged``, ``eq9`` and ``pde``."""
+    ``rows`` (from :func:`pyanalysis.pde_maps.theory_levels`) hold ``gamma``
+    and, per mode, ``averaged``, ``eq9`` and ``pde`` (None where undefined)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     path = Path(path)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    modes = [key for key in rows[0] if key != "gamma"]
+    fig, axes = plt.subplots(1, len(modes), figsize=(5 * len(modes), 4), sharey=True,
+                             squeeze=False)
+    axes = axes[0]
     gammas = [r["gamma"] for r in rows]
-    for ax, m in zip(axes, ("1", "2")):
-        for key, label, style in (("averaged", "averaged (eq. 11 weighting)", "--"),
+    for ax, m in zip(axes, modes):
+        for key, label, style in (("averaged", "averaged coefficients (max over q)", "--"),
                                   ("eq9", "Floquet of eq. 9 (max over q)", ":"),
                                   ("pde", "PDE Floquet (this model)", "-o")):
-            ax.plot(gammas, [r[m][key] for r in rows], style, ms=3, label=label)
+            values = [math.nan if r[m][key] is None else r[m][key] for r in rows]
+            ax.plot(gammas, values, style, ms=3, label=label)
         ax.axhline(0.0, color="k", lw=0.8)
         ax.set_title(f"m = {m}")
         ax.set_xlabel("Gamma")

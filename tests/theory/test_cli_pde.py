@@ -1,4 +1,4 @@
-"""``theory pde``, ``pde-onset`` and ``pde-map`` on a coarse, viscous bed (seconds each)."""
+"""``theory pde``, ``pde-onset``, ``pde-map`` and ``pde-levels`` on a coarse, viscous bed (seconds each)."""
 
 from __future__ import annotations
 
@@ -40,6 +40,19 @@ def test_pde_map_writes_its_table_and_figure(tmp_path: Path,
     assert len(table["points"]) == 2 and table["columns"][0]["gamma_c"] is None
     assert (tmp_path / "map_H.png").read_bytes()[:4] == b"\x89PNG"
     assert "H = 5: stable (largest" in capsys.readouterr().out
+
+    # The same column beside the paper's theories, which need a flight (Gamma > 1)
+    assert main(["theory", "pde-levels", "--map", str(tmp_path / "map_H.json"), "--value", "5",
+                 "--modes", "1", "--out", str(tmp_path)]) == 0
+    rows = json.loads((tmp_path / "levels.json").read_text())["rows"]
+    assert [r["gamma"] for r in rows] == [1.2, 1.4]
+    assert [r["1"]["pde"] for r in rows] == [p["exponents"]["1"] for p in table["points"]]
+    # R = 1 damps the paper's amplitude equation too, and less at the stronger drive
+    assert rows[0]["1"]["eq9"] < rows[1]["1"]["eq9"] < 0
+    assert (tmp_path / "levels.png").read_bytes()[:4] == b"\x89PNG"
+    assert main(["theory", "pde-levels", "--map", str(tmp_path / "map_H.json"),
+                 "--value", "6", "--out", str(tmp_path)]) == 2
+    assert "value = 6.0 is out of range" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(("args", "named"), [
