@@ -1,1 +1,0 @@
-../modeProjection.H
