@@ -8,7 +8,7 @@ Gamma_c(x) at which it first changes sign along each column.  Columns (one
 value of the second parameter, the drives in ascending order, each state
 marched from the one before) run in parallel worker processes; the table
 ``map_<axis>.json`` is rewritten atomically after every column, and a
-rerun skips the columns already there.
+rerun skips the columns already there, unless one of their points failed.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ from pyanalysis.errors import ParameterError, check_choice, check_integer, check
 from pyanalysis.theory.floquet import floquet_peak
 from pyanalysis.theory.pde_base import periodic_state
 from pyanalysis.theory.pde_params import BedParameters, Grid
+from pyanalysis.theory.pde_scheme import StageFailed
 from pyanalysis.theory.pde_stability import pde_stability
 from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q
 
@@ -41,20 +42,32 @@ logger = logging.getLogger(__name__)
 #: Parameters a map can run along, besides the drive.
 AXES = ("H", "T", "R", "b", "chi")
 
+#: Times a column's grid is refined twofold where its shocks outgrow it.
+_REFINEMENTS = 1
+
 
 def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float],
            modes: Sequence[int], L: float, sides: str, fineness: float) -> list[dict[str, Any]]:
-    """The points of one column: ``axis = value``, every drive of ``gammas`` in order."""
+    """The points of one column: ``axis = value``, every drive of ``gammas`` in order.
+
+    Each state is marched from the one before.  Where the grid is too coarse
+    for a drive's shocks (a stage that does not converge, or a density that
+    turns negative in the dilute layer above the bed), that drive and the
+    stronger ones are computed again on a grid twice as fine, up to
+    :data:`_REFINEMENTS` times."""
     points: list[dict[str, Any]] = []
-    previous = None
+    previous, refinement = None, 1
     for gamma in sorted(gammas):
         params = replace(base, gamma=float(gamma), **{axis: float(value)})
-        grid = Grid.resolving(params, fineness)
         started = time.perf_counter()
+        grid = Grid.resolving(params, fineness * refinement)
         try:
-            state = periodic_state(params, grid, start=previous, tolerance=1e-9)
+            state, refinement = _resolved_state(params, fineness, refinement, previous)
+            grid = state.grid
             result = pde_stability(params, modes, L, sides, grid, count=2, base=state)
         except ParameterError as exc:
+            if isinstance(exc, StageFailed):
+                grid = Grid(exc.nz, exc.steps)
             points.append({axis: value, "gamma": float(gamma), "failed": str(exc),
                            "grid": [grid.nz, grid.steps]})
             previous = None
@@ -71,6 +84,21 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
         logger.info("%s = %g, Gamma = %g: largest exponent %.4g (m = %d)", axis, value,
                     gamma, top.exponent, top.m)
     return points
+
+
+def _resolved_state(params: BedParameters, fineness: float, refinement: int,
+                    start: Any) -> tuple[Any, int]:
+    """The periodic state on the resolving grid times ``refinement``, refined
+    further while its stages fail; returns the state and the refinement used."""
+    while True:
+        try:
+            grid = Grid.resolving(params, fineness * refinement)
+            return periodic_state(params, grid, start=start, tolerance=1e-9), refinement
+        except StageFailed as exc:
+            if refinement >= 2 ** _REFINEMENTS:
+                raise
+            logger.info("Gamma = %g: %s; again on a grid twice as fine", params.gamma, exc)
+            start, refinement = None, 2 * refinement
 
 
 def crossing(points: Sequence[dict[str, Any]]) -> float | None:
@@ -135,6 +163,9 @@ def stability_map(out: str | Path, axis: str, values: Sequence[float], gammas: S
         if {k: old.get(k) for k in settings} == json.loads(jsonout.dumps(
                 {k: table[k] for k in settings})):
             table["points"] = old["points"]
+    # A column with a failed point is computed again (with what the code now does)
+    failed = {p[axis] for p in table["points"] if "failed" in p}
+    table["points"] = [p for p in table["points"] if p[axis] not in failed]
     done = {p[axis] for p in table["points"]}
     todo = [v for v in map(float, values) if v not in done]
     with ProcessPoolExecutor(max_workers=min(workers, max(1, len(todo)))) as pool:

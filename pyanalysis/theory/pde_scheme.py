@@ -42,6 +42,7 @@ from pyanalysis.theory.pde_params import BedParameters, Grid
 
 __all__ = [
     "TRBDF2_GAMMA",
+    "StageFailed",
     "Derivatives",
     "right_hand_side",
     "derivatives",
@@ -62,6 +63,16 @@ _START_WEIGHT = (1.0 - TRBDF2_GAMMA) ** 2 * _GAMMA_WEIGHT
 
 _NEWTON_TOLERANCE = 1e-12
 _NEWTON_ITERATIONS = 20
+
+
+class StageFailed(ParameterError):
+    """A step's stage equations did not converge: the grid is too coarse for the state."""
+
+    def __init__(self, nz: int, steps: int, t: float, reason: str) -> None:
+        super().__init__("grid", f"{nz} cells, {steps} steps a period",
+                         "more steps a period or more cells (a larger fineness)",
+                         f"{reason} at t = {t:.6g}")
+        self.nz, self.steps = nz, steps
 
 
 def _split(y: Array, nz: int) -> tuple[Array, Array]:
@@ -230,12 +241,13 @@ def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float
             factors = _factorise(y, params, h, scale)
         previous = size
     rho = y[0::2]
-    raise ParameterError("steps", f"a step at t = {t:.6g}",
-                         "more steps per period or more cells",
-                         "the stage equations did not converge" if np.all(np.isfinite(y))
-                         else "the state is not finite"
-                         + (f" (smallest rho {np.min(rho):.3g})" if np.all(np.isfinite(rho))
-                            else ""))
+    if not np.all(np.isfinite(y)):
+        reason = "the state is not finite"
+    elif np.min(rho) <= 0:
+        reason = f"the density is not positive (smallest rho {np.min(rho):.3g})"
+    else:
+        reason = "the stage equations did not converge"
+    raise StageFailed(rho.size, round(2.0 * math.pi * _HALF_GAMMA / scale), t, reason)
 
 
 def step(y: Array, t: float, params: BedParameters, grid: Grid) -> tuple[Array, Array]:

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
+from pyanalysis.pde_maps import column
 from pyanalysis.theory.continuum import shear_decay_rate, standing_wave
 from pyanalysis.theory.pde_base import BaseState, hydrostatic_state, periodic_state
 from pyanalysis.theory.pde_params import BedParameters, Grid
@@ -104,3 +105,23 @@ def test_bad_parameters_name_themselves() -> None:
         Grid(nz=2)
     with pytest.raises(ParameterError, match="gamma"):
         BedParameters(gamma=-1.0)
+
+
+def test_a_map_column_refines_its_grid_where_the_shocks_outgrow_it() -> None:
+    """A viscous bed (R = 1): at Gamma = 2.5 the density under-shoots below
+    zero in the dilute layer on the half-resolving grid (48 cells); the
+    column computes that drive again on the resolving grid (80 cells)."""
+    bed = BedParameters(gamma=1.0, R=1.0)
+    points = column(bed, "H", 10.0, [2.0, 2.5], [1], 10.0, "slip", 0.5)
+    half = Grid.resolving(BedParameters(gamma=2.0, R=1.0), 0.5)
+    full = Grid.resolving(BedParameters(gamma=2.5, R=1.0), 1.0)
+    assert points[0]["grid"] == [half.nz, half.steps] and points[0]["exponents"]["1"] < 0
+    assert points[1]["grid"] == [full.nz, full.steps]
+    # The same number as the resolving grid's own, from the same start
+    direct = column(bed, "H", 10.0, [2.5], [1], 10.0, "slip", 1.0)
+    assert points[1]["exponents"]["1"] == pytest.approx(direct[0]["exponents"]["1"], rel=1e-9)
+
+    # A grid that is still too coarse once refined is a point's named failure
+    failed = column(bed, "H", 10.0, [2.0], [1], 10.0, "slip", 0.1)[0]
+    assert "exponents" not in failed and "density is not positive" in failed["failed"]
+    assert failed["failed"].startswith("grid = '16 cells, 80 steps a period' is out of range")
