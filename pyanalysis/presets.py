@@ -62,15 +62,17 @@ class Preset:
 
 
 #: The presets, chosen from the speed-accuracy study of the paper's scenes
-#: (Gamma = 0.9 and 1.2, R = T = 10, 10 x 10 box; runs/study/study.md).
-#: ``balanced`` takes the template's mesh at twice its Courant limits, which
-#: cost 1.5 times less for errors of the same size; a limit of 4 (acoustic
-#: 16) stopped with rho <= 0 on that mesh, so 1 (acoustic 4) keeps a factor
-#: four in hand.  The cap of 10 steps per period never binds on these meshes.
-#: Each preset's solver tolerance moves the outputs by under 1% of that
-#: preset's discretisation error (the study's tolerance runs at 64 x 64:
-#: 1e-4, 1e-6 and 1e-8 move them by up to 4e-4, 2e-5 and 1e-7, relative)
-#: and saves 2-16% of the CPU time.
+#: (Gamma = 0.9 and 1.2, R = T = 10, 10 x 10 box, 12 periods, the
+#: second-order default; runs/study/study.md).  ``fast`` and ``accurate`` are
+#: on its Pareto front; ``balanced`` takes the template's mesh at twice its
+#: Courant limits, which halves the cost and moves the probe amplitude by
+#: 0.03-0.1% (Courant 2, acoustic 8 moves it by 1%; 4 and 16 by 2%, and with
+#: Euler it stopped with rho <= 0).  The cap of 10 steps per period never
+#: binds on these meshes.  Each preset's solver tolerance moves the outputs by
+#: under 1% of that preset's discretisation error (the study's tolerance runs
+#: at 64 x 64: 1e-4, 1e-6 and 1e-8 move them by up to 2.3e-4, 9.4e-7 and
+#: 4.5e-8, relative); the CPU time it saves (earlier: 2-16%) was below the
+#: scatter of this study's timings, which ran beside other jobs.
 PRESETS: dict[str, Preset] = {
     "fast": Preset(cells_per_length=3.2, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                    timeScheme="backward", nOuterCorrectors=2,

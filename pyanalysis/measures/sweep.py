@@ -31,8 +31,11 @@ logger = logging.getLogger(__name__)
 
 MEAN_FLOW_VTU = "meanFlow.vtu"
 #: Periods always left out of the growth fit, while the bouncing state
-#: settles from the uniform start.
-SKIP_PERIODS = 3
+#: settles from the uniform start: the scenes' A is constant from period 10
+#: on, and with slip walls a perturbation decays more slowly (-0.031 against
+#: -0.049 per unit time at 32 x 32, Gamma = 1.6) over periods 4-12 than
+#: about the settled state, where the PDE's Floquet exponent is -0.046.
+SKIP_PERIODS = 10
 
 
 class Seeded(Protocol):

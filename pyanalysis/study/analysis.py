@@ -12,6 +12,7 @@ from typing import Any
 
 from pyanalysis.convergence import observed_order, pareto_front, phase_difference, relative_error, richardson
 from pyanalysis.errors import ParameterError
+from pyanalysis.study.plan import TIME_SERIES
 
 __all__ = ["OUTPUTS", "analyse_study"]
 
@@ -48,7 +49,7 @@ def _time_orders(runs: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
     From the three smallest steps of a series at a fixed mesh: the mesh's
     error is the same in each and cancels from their differences."""
     orders: dict[str, dict[str, float]] = {}
-    for group in dict.fromkeys(r["group"] for r in runs if r["group"].startswith("time ")):
+    for group in TIME_SERIES.values():
         series = sorted((r for r in runs if r["group"] == group and "failed" not in r),
                         key=lambda r: r["steps"])
         if len(series) < 3:

@@ -19,6 +19,7 @@ __all__ = [
     "BASE_NUMERICS",
     "EULER_NUMERICS",
     "TIME_REFINEMENT",
+    "TIME_SERIES",
     "mesh_series",
     "study_plan",
 ]
@@ -42,6 +43,9 @@ EULER_NUMERICS: dict[str, Any] = {"timeScheme": "Euler", "nOuterCorrectors": 1}
 
 #: Courant limits divided by these in the time refinement at a fixed mesh.
 TIME_REFINEMENT = (1, 2, 4, 8)
+
+#: The time-refinement series, one per scheme: their groups' names.
+TIME_SERIES = {"backward": "time backward", "Euler": "time Euler"}
 
 
 @dataclass(frozen=True)
@@ -122,7 +126,7 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
     # The time step alone refined: the mesh held, both Courant limits divided
     for scheme, numerics in (("backward", at_middle), ("Euler", at_middle | EULER_NUMERICS)):
         for f in TIME_REFINEMENT:
-            variations.append((f"time {scheme}", f"{scheme} Co/{f}",
+            variations.append((TIME_SERIES[scheme], f"{scheme} Co/{f}",
                                numerics | {"maxCo": numerics["maxCo"] / f,
                                            "maxAcousticCo": numerics["maxAcousticCo"] / f}))
     for label, numerics in (("Euler, 2 outer", {"timeScheme": "Euler"}),
