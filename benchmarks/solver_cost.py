@@ -53,7 +53,9 @@ from pyanalysis.campaign.provenance import provenance
 
 HEADER = "FoamFile { version 2.0; format ascii; class %s; object %s; }\n"
 SOLVERS = ("icoFoam", "rhoPimpleFoam subsonic", "rhoPimpleFoam transonic",
-           "vibratedBedFoam subsonic", "vibratedBedFoam transonic", "vibratedBedFoam scene")
+           "vibratedBedFoam subsonic", "vibratedBedFoam transonic",
+           "rhoPimpleFoam transonic backward", "vibratedBedFoam transonic backward",
+           "vibratedBedFoam scene")
 
 # Linear solvers, identical for every solver: a symmetric p matrix takes
 # PCG/DIC, an asymmetric one (transonic) PBiCGStab/DILU.
@@ -79,9 +81,13 @@ def _field(cls: str, name: str, dims: str, internal: str, lid: str, walls: str) 
 
 
 def _cavity(case: Path, solver: str, n: int, dt: float, steps: int) -> None:
-    """A lid-driven cavity for ``solver`` (a key of :data:`SOLVERS`), n x n cells."""
-    app, _, mode = solver.partition(" ")
-    transonic = mode == "transonic"
+    """A lid-driven cavity for ``solver`` (a key of :data:`SOLVERS`), n x n cells.
+
+    Euler with one outer corrector, or (``backward`` in the key) the
+    second-order default of vibratedBedFoam's template: backward with two."""
+    app, *modes = solver.split()
+    transonic = "transonic" in modes
+    scheme, outer = ("backward", 2) if "backward" in modes else ("Euler", 1)
     _write(case / "system" / "blockMeshDict", HEADER % ("dictionary", "blockMeshDict") + f"""
 vertices ((0 0 0) (10 0 0) (10 10 0) (0 10 0) (0 0 {10 / n}) (10 0 {10 / n}) (10 10 {10 / n})
           (0 10 {10 / n}));
@@ -102,7 +108,7 @@ writePrecision 12; timeFormat general; timePrecision 12; runTimeModifiable false
              " div(phi,e) Gauss upwind; div(phi,K) Gauss linear; div(phiv,p) Gauss linear;"
              " div(U) Gauss linear; div(((rho*nuEff)*dev2(T(grad(U))))) Gauss linear;")
     _write(case / "system" / "fvSchemes", HEADER % ("dictionary", "fvSchemes") + f"""
-ddtSchemes {{ default Euler; }} gradSchemes {{ default Gauss linear; }}
+ddtSchemes {{ default {scheme}; }} gradSchemes {{ default Gauss linear; }}
 divSchemes {{ default none; {convection} }}
 laplacianSchemes {{ default Gauss linear corrected; }}
 interpolationSchemes {{ default linear; }} snGradSchemes {{ default corrected; }}
@@ -111,7 +117,7 @@ interpolationSchemes {{ default linear; }} snGradSchemes {{ default corrected; }
     algorithm = ("PISO { nCorrectors 2; nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }"
                  if app == "icoFoam" else
                  f"PIMPLE {{ momentumPredictor yes; transonic {'yes' if transonic else 'no'}; "
-                 "nOuterCorrectors 1; nCorrectors 2; nNonOrthogonalCorrectors 0; }")
+                 f"nOuterCorrectors {outer}; nCorrectors 2; nNonOrthogonalCorrectors 0; }}")
     _write(case / "system" / "fvSolution", HEADER % ("dictionary", "fvSolution")
            + "solvers {" + TOLERANCES.format(p=p_solver) + "}\n" + algorithm + "\n")
     lid, wall = "type fixedValue; value uniform (1 0 0);", "type noSlip;"
@@ -261,7 +267,7 @@ STAGES = {
     "  of which the U linear solve": VECTOR_SOLVES,
     "continuity (rhoEqn.H)": r"rhoEqn\.H:main$",
     "closure P(rho), psi(rho) (closure.H)": r"closure\.H:main$",
-    "Courant numbers (courantNo.H)": r"courantNo\.H:main$",
+    "Courant numbers (acousticCourantNo.H)": r"acousticCourantNo\.H:main$",
     "across the stages: cell vectors from face fluxes (fluxReconstruction)":
         r"fluxReconstruction::operator\(\)\(Foam::GeometricField",
     "across the stages: bounds check (checkBounded)": r"Foam::vibratedBed::checkBounded",
@@ -269,7 +275,7 @@ STAGES = {
 }
 #: The stages that do not overlap, which with the rest make up a step.
 TOP_LEVEL = ("pressure equation (pEqn.H), all", "momentum (UEqn.H), all", "continuity (rhoEqn.H)",
-             "closure P(rho), psi(rho) (closure.H)", "Courant numbers (courantNo.H)")
+             "closure P(rho), psi(rho) (closure.H)", "Courant numbers (acousticCourantNo.H)")
 #: Stages of the side-by-side profile against the stock rhoPimpleFoam.
 STOCK_STAGES = {
     "momentum (UEqn.H), all": r"UEqn\.H:main$",

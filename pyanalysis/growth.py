@@ -239,7 +239,9 @@ def fit_growth(end_time: ArrayLike, rms: ArrayLike, skip: int = 3, min_periods: 
     min_periods = check_integer("min_periods", min_periods, 3)
     max_residual = check_positive("max_residual", max_residual)
     usable = np.isfinite(r) & (r > 0)
-    floor = solver_floor(r[skip:])
+    # The floor is judged against the whole run: after a long skip the
+    # start of the decay is gone and a floor would pass for a plateau
+    floor = solver_floor(r)
     if floor is not None:
         usable &= r > FLOOR_MARGIN * floor
     y = np.log(np.where(usable, r, 1.0))
