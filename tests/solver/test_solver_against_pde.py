@@ -1,9 +1,12 @@
-"""The solver's seeded growth exponent against the PDE's own Floquet exponent (slow).
+"""The solver's slowest odd mode between slip walls against the PDE's Floquet exponent (slow).
 
 Between slip side walls the bouncing state is x-uniform, so the PDE analysis
 (:mod:`pyanalysis.theory.pde_stability`) gives the exact exponent of the mode
-cos(pi x/L) that the solver is seeded with; the solver's fit of that mode's
-decay (:mod:`pyanalysis.growth`) must come close to it.
+cos(pi x/L).  The solver's own multipliers come from Arnoldi on its
+one-period map (:mod:`pyanalysis.solver_floquet`), restricted to perturbations
+odd about x = L/2, the parity of that mode.  A seeded run is not used here:
+the solver's slowest mode is a slowly turning complex pair, and the seeded
+signal beats with it, so no window of it is one exponent (README).
 """
 
 from __future__ import annotations
@@ -12,9 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from pyanalysis.campaign import plan_cases, run_campaign
-from pyanalysis.measures.sweep import measure_case
-from pyanalysis.seeding import Seed
+from pyanalysis.solver_floquet import solver_floquet
 from pyanalysis.theory.pde_params import BedParameters
 from pyanalysis.theory.pde_stability import pde_stability
 
@@ -22,14 +23,10 @@ GAMMA = 1.6
 
 
 @pytest.mark.slow
-def test_seeded_slip_mode_decays_at_the_pde_rate(tmp_path: Path) -> None:
-    """Measured: PDE -0.0457 (800 cells, 800 steps); solver 32 x 32, backward,
-    -0.0485 (periods 18-25); 16 x 16 gives -0.035, 64 x 64 -0.051."""
+def test_slowest_odd_mode_approaches_the_pde_exponent(tmp_path: Path) -> None:
+    """Measured: PDE -0.0457 (800 cells, 800 steps a period); solver
+    -0.0384 at 32 x 32, -0.0435 at 64 x 64, the cheapest mesh within 0.005."""
     pde = pde_stability(BedParameters(gamma=GAMMA), [1]).exponents[0].exponent
-    specs = plan_cases({"Gamma": [GAMMA]},
-                       {"sideWalls": "slip", "nx": 32, "nz": 32, "periods": 40,
-                        "writeEvery": 5, "averageFrom": 15}, Seed(shape="mode", m=1))
-    row = run_campaign(specs, tmp_path, measure_case, progress=False).rows[specs[0].name]
-    seeded = row["measures"]
-    assert seeded["growth"]["signal"] == "rho mode m = 1 over the box"
-    assert abs(seeded["growth_exponent"] - pde) < 0.005
+    solver = solver_floquet(tmp_path, {"Gamma": GAMMA, "sideWalls": "slip", "nx": 64,
+                                       "nz": 64}, settle_periods=20, count=2, symmetry="odd")
+    assert abs(solver.exponents[0] - pde) < 0.005
