@@ -4,7 +4,8 @@ Each round's drive values run as a campaign in one folder (so the search
 resumes like a sweep); the growth exponent of each case is what the search
 is told.  An exponent that could not be fitted with an error bar (a failed
 case, or a run too short to fit one) is recorded as no result, which ends
-the search without a conclusion.
+the search without a conclusion.  With ``workers`` k > 1 a round runs k
+Gamma at once (k-section), e.g. as k jobs of a Slurm executor.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, plan_cases
 from pyanalysis.campaign.run import run_campaign
 from pyanalysis.errors import ParameterError, check_integer
 from pyanalysis.foam.case import check_case_path
-from pyanalysis.foam.executors import Executor
+from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.measures.sweep import measure_case
 from pyanalysis.onset_search import OnsetSearch, bifurcation_fit
 from pyanalysis.seeding import Seed
@@ -61,7 +62,8 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
     ------
     ParameterError
         Before anything is written, for a search whose first round alone
-        exceeds ``max_cases`` cases, or any bad parameter.
+        exceeds ``max_cases`` cases, cases that the executor cannot run, or
+        any bad parameter.
     """
     initial = check_integer("initial", initial, 2)
     if initial > max_cases:
@@ -71,6 +73,8 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
     search = OnsetSearch(low, high, tolerance, workers=workers, initial=initial)
     # The first round's plan checks every parameter before the folder is made.
     plan_cases({"Gamma": [low, high]}, fixed, seed, max_cells=max_cells)
+    executor = executor or LocalExecutor()
+    executor.check(check_integer("processes", processes, 1))
     out = jsonout.output_folder(check_case_path(out, "out"), "out")
     rows: dict[str, Any] = {}
     interrupted = False

@@ -35,6 +35,7 @@ from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, CaseSpec, check_size
 from pyanalysis.campaign.results import (
     STATUSES,
     check_manifest,
+    manifest_path,
     read_results,
     write_manifest,
     write_results,
@@ -49,7 +50,8 @@ from pyanalysis.foam.runner import CaseFailed, allrun_wall_time, reached_last_wr
 from pyanalysis.jsonout import output_folder
 from pyanalysis.seeding import seed_values
 
-__all__ = ["Measure", "NOT_MEASURABLE", "CampaignSummary", "prepare_case", "run_campaign"]
+__all__ = ["Measure", "NOT_MEASURABLE", "CampaignSummary", "prepare_case", "run_campaign",
+           "cancel_campaign"]
 
 logger = logging.getLogger(__name__)
 
@@ -184,7 +186,8 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     ------
     ParameterError
         Before anything is written: for a case out of range, a plan over the
-        limits, more MPI ranks than the executor has slots, an output folder
+        limits, cases that the executor cannot run (more MPI ranks than the
+        cores here, options that sbatch refuses), an output folder
         that cannot be used, or one that another campaign holds.
 
     Notes
@@ -198,9 +201,7 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     workers = check_integer("workers", workers, 1)
     processes = check_integer("processes", processes, 1)
     executor = executor or LocalExecutor()
-    if processes > executor.slots:
-        raise ParameterError("processes", processes, f"at most {executor.slots}",
-                             "the cores that one case may use here")
+    executor.check(processes)
     specs = list(specs)
     params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells)))
     out = output_folder(check_case_path(out, "out"), "out").resolve()
@@ -327,3 +328,34 @@ class _Campaign:
         summary.rows = {s.name: self.table["cases"].get(s.name) for s in self.specs}
         logger.info(summary.line)
         return summary
+
+
+def cancel_campaign(out: str | Path, executor: Executor | None = None) -> list[str]:
+    """Stop what a killed driver of the campaign in ``out`` left going: its jobs, or its processes.
+
+    Only the cases of this folder are touched (those with a manifest), and
+    only while no driver runs in it (:mod:`pyanalysis.campaign.lock`); a
+    later run of the campaign continues them from their last whole write.
+
+    Returns
+    -------
+    list of str
+        The cases whose runs were stopped.
+
+    Raises
+    ------
+    ParameterError
+        If ``out`` is not a folder, or a driver is running in it (stopping
+        that driver, with Ctrl-C or SIGTERM, stops its runs).
+    """
+    out = Path(out).resolve()
+    if not out.is_dir():
+        raise ParameterError("out", str(out), "an existing campaign folder")
+    executor = executor or LocalExecutor()
+    with campaign_lock(out):
+        cases = sorted(p for p in out.iterdir()
+                       if p.is_dir() and manifest_path(out, p.name).is_file())
+        # At once: each stop waits for its job's end in the queue.
+        with ThreadPoolExecutor(max_workers=max(1, min(64, len(cases)))) as pool:
+            stopped = list(pool.map(executor.stop_leftover, cases))
+        return [case.name for case, was in zip(cases, stopped) if was]

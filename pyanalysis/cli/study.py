@@ -2,7 +2,8 @@
 
 ``study run --out DIR`` runs the study's cases (resuming those already done)
 and writes ``study.md``, ``study.json`` and ``pareto.png``; ``--finest 256``
-extends the mesh series, ``--scenes`` and ``--periods`` size it.  Provides
+extends the mesh series, ``--scenes`` and ``--periods`` size it; the runs go
+to this machine or, with ``--executor slurm``, one Slurm job each.  Provides
 :func:`add_parser`, the hook through which :mod:`pyanalysis.cli` assembles
 its command groups.
 """
@@ -14,7 +15,7 @@ import logging
 import sys
 from pathlib import Path
 
-from pyanalysis.cli.options import folder
+from pyanalysis.cli.options import add_executor_options, cancel_folders, executor_from, folder
 from pyanalysis.foam import FoamNotBuilt
 
 __all__ = ["add_parser"]
@@ -41,6 +42,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument("--periods", type=float, default=12.0, help="periods per run (default 12)")
     p.add_argument("--spin-up", type=float, default=8.0, dest="spin_up",
                    help="periods before the measured window (default 8)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="runs at once (default 1; with --executor slurm every run queued "
+                        "at once)")
+    add_executor_options(p)
     p.set_defaults(func=_cmd_run)
 
 
@@ -49,10 +54,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from pyanalysis.reports.study import write_study
     from pyanalysis.study import analyse_study, mesh_series, run_study, study_plan
 
+    executor = executor_from(args)
+    if args.cancel:
+        return cancel_folders([args.out / scene for scene in args.scenes], executor)
     plan = study_plan(tuple(args.scenes), mesh_series(args.coarsest, args.finest), args.middle)
+    workers = args.workers if args.workers is not None else (
+        len(plan) if args.executor == "slurm" else 1)
     try:
         results, interrupted = run_study(args.out, plan, periods=args.periods,
-                                         spin_up=args.spin_up, progress=sys.stderr.isatty())
+                                         spin_up=args.spin_up, progress=sys.stderr.isatty(),
+                                         workers=workers, executor=executor)
     except FoamNotBuilt as exc:
         print(f"pyanalysis: {exc}", file=sys.stderr)
         return 1

@@ -10,6 +10,10 @@
 - ``report RUNDIR``: ``report.md`` and figures for the sweeps and onset
   searches under RUNDIR, against the linear theory.
 
+``sweep`` and ``onset`` run their cases on this machine or, with
+``--executor slurm``, as one Slurm job per case (:mod:`pyanalysis.cli.options`);
+``--cancel`` stops what a killed driver left going in ``--out``.
+
 The rules (what each option sets, the limits) are :mod:`pyanalysis.campaign`'s;
 this module translates arguments.  Provides :func:`add_parser`, the hook of
 :mod:`pyanalysis.cli`.
@@ -23,7 +27,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from pyanalysis.cli.options import folder
+from pyanalysis.cli.options import add_executor_options, cancel_folders, executor_from, folder
 from pyanalysis.errors import ParameterError
 
 __all__ = ["add_parser"]
@@ -63,7 +67,10 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed-q", type=float, default=0.0,
                         help="vertical wavenumber of the seed (0: uniform rho, one roll in U)")
     parser.add_argument("--no-seed", action="store_true", help="start from the uniform state")
-    parser.add_argument("--workers", type=int, default=1, help="cases run at once (default 1)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="cases run at once: sweep's default 1, with --executor slurm "
+                             "every case queued at once; onset's are the Gamma of a round "
+                             "(k-section; default 1, bisection)")
     parser.add_argument("--np", type=int, default=1, dest="processes",
                         help="MPI ranks per case (default 1)")
     parser.add_argument("--max-cases", type=int, default=MAX_CASES,
@@ -71,6 +78,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-cells", type=int, default=MAX_CELLS,
                         help=f"refuse a case of more cells (default {MAX_CELLS})")
     parser.add_argument("--out", type=folder, required=True, help="the sweep folder")
+    add_executor_options(parser)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -170,6 +178,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from pyanalysis.foam import FoamNotBuilt
     from pyanalysis.measures.sweep import measure_case
 
+    executor = executor_from(args)
+    if args.cancel:
+        return cancel_folders([args.out], executor)
     fixed = _settings(args)
     _check_two_d(fixed)
     varied: dict[str, list[Any]] = {}
@@ -187,9 +198,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     seed = _seed(args)
     _check_seed_sides(seed, varied["sideWalls"])
     specs = plan_cases(varied, fixed, seed, max_cases=args.max_cases, max_cells=args.max_cells)
+    workers = args.workers if args.workers is not None else (
+        len(specs) if args.executor == "slurm" else 1)
     try:
-        summary = run_campaign(specs, args.out, measure_case, workers=args.workers,
-                               processes=args.processes, progress=sys.stderr.isatty(),
+        summary = run_campaign(specs, args.out, measure_case, workers=workers,
+                               processes=args.processes, executor=executor,
+                               progress=sys.stderr.isatty(),
                                description={"varied": varied, "fixed": fixed,
                                             "seed": seed.as_dict() if seed else None,
                                             "preset": args.preset},
@@ -210,11 +224,15 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     from pyanalysis.campaign.onset import run_onset_search
     from pyanalysis.foam import FoamNotBuilt
 
+    executor = executor_from(args)
+    fixed = _settings(args)
+    sides = _sides(args, fixed)
+    if args.cancel:
+        return cancel_folders([Path(args.out) / str(side) for side in sides], executor)
     try:
         low, high = (float(v) for v in args.gamma_range.split(":"))
     except ValueError:
         raise ParameterError("--range", args.gamma_range, "LOW:HIGH, two numbers") from None
-    fixed = _settings(args)
     _check_two_d(fixed)
     if "Gamma" in fixed:
         raise ParameterError("--set Gamma", fixed["Gamma"], "no Gamma", "the search sets Gamma")
@@ -222,16 +240,17 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     if seed is None:
         raise ParameterError("--no-seed", True, "a seeded run",
                              "the onset is found from the growth of a seeded perturbation")
-    sides = _sides(args, fixed)
     _check_seed_sides(seed, sides)
+    workers = 1 if args.workers is None else args.workers
     status = 0
     for side in sides:
         try:
             result = run_onset_search(fixed | {"sideWalls": side}, seed, low, high, args.tol,
-                                      Path(args.out) / str(side), workers=args.workers,
+                                      Path(args.out) / str(side), workers=workers,
                                       processes=args.processes, initial=args.initial,
                                       progress=sys.stderr.isatty(), remeasure=args.remeasure,
-                                      max_cases=args.max_cases, max_cells=args.max_cells)
+                                      max_cases=args.max_cases, max_cells=args.max_cells,
+                                      executor=executor)
         except FoamNotBuilt as exc:
             print(f"pyanalysis: {exc}", file=sys.stderr)
             return 1

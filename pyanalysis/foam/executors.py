@@ -4,8 +4,13 @@
 :class:`Executor`, which starts it and returns an :class:`Execution` to wait
 on or cancel.  :class:`LocalExecutor` runs it as a process of this machine in
 a session of its own, so that cancelling it stops exactly the processes it
-started (mpirun and its ranks included); a batch-queue executor would submit
-a job instead and poll the queue.
+started (mpirun and its ranks included);
+:class:`pyanalysis.foam.slurm.SlurmExecutor` submits it as a batch job and
+polls the queue.
+
+A run that a killed driver left behind is either adopted (a batch job goes
+on in the queue, and the next driver waits for it) or stopped, after which
+the runner continues the case from its last whole write.
 """
 
 from __future__ import annotations
@@ -19,9 +24,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
 
+from pyanalysis.errors import ParameterError
 from pyanalysis.foam.environment import environ_with_foam
 
-__all__ = ["Execution", "Executor", "LocalExecutor", "PID_FILE"]
+__all__ = ["Execution", "Executor", "ExecutionFailed", "LocalExecutor", "PID_FILE"]
 
 logger = logging.getLogger(__name__)
 
@@ -29,30 +35,71 @@ logger = logging.getLogger(__name__)
 PID_FILE = ".allrun.pid"
 
 
+class ExecutionFailed(RuntimeError):
+    """A run that was not started, or that ended without Allrun's exit status.
+
+    A batch queue that refuses a job, or stops it (its time limit, its
+    memory limit, a cancel, a failed node), raises this with the
+    scheduler's word for it in ``reason``.
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(reason)
+
+
 class Execution(Protocol):
     """One started Allrun."""
 
     def wait(self, seconds: float) -> int | None:
-        """Wait up to ``seconds`` for the end; its exit status, or None if still running."""
+        """Wait up to ``seconds`` for the end; its exit status, or None if still running.
+
+        Raises
+        ------
+        ExecutionFailed
+            If it ended without an exit status of Allrun's.
+        """
         ...
 
     def cancel(self) -> None:
         """Stop it and everything it started; return when they have ended."""
         ...
 
-
-class Executor(Protocol):
-    """Starts Allruns, and finds those that a killed driver left running."""
-
-    #: Cores that one case may use at once (its MPI ranks).
-    slots: int
-
-    def start(self, case: Path, argv: Sequence[str], stderr: Path) -> Execution:
-        """Start ``argv`` in the folder ``case``, its standard error to ``stderr``."""
+    @property
+    def span(self) -> tuple[float, float] | None:
+        """When Allrun began and ended (seconds since the epoch), once known."""
         ...
 
-    def stop_leftover(self, case: Path) -> None:
-        """Stop a run of ``case`` that an earlier, killed driver started."""
+
+class Executor(Protocol):
+    """Starts Allruns, and finds those that a killed driver left behind."""
+
+    def check(self, processes: int) -> None:
+        """Refuse, before anything is written, runs of ``processes`` MPI ranks that cannot start.
+
+        Raises
+        ------
+        ParameterError
+        """
+        ...
+
+    def start(self, case: Path, argv: Sequence[str], stderr: Path,
+              processes: int) -> Execution:
+        """Start ``argv`` (on ``processes`` ranks) in the folder ``case``, its standard error to ``stderr``.
+
+        Raises
+        ------
+        ExecutionFailed
+            If it could not be started.
+        """
+        ...
+
+    def adopt(self, case: Path) -> Execution | None:
+        """The run of ``case`` that a killed driver started and nobody saw end, if it can be followed."""
+        ...
+
+    def stop_leftover(self, case: Path) -> bool:
+        """Stop a run of ``case`` that an earlier, killed driver started; whether there was one."""
         ...
 
 
@@ -73,14 +120,16 @@ def _stop_group(pid: int, timeout: float = 10.0) -> None:
 
 
 class _LocalExecution:
-    def __init__(self, process: subprocess.Popen[bytes], case: Path) -> None:
-        self.process, self.case = process, case
+    def __init__(self, process: subprocess.Popen[bytes], case: Path, started: float) -> None:
+        self.process, self.case, self.started = process, case, started
+        self.span: tuple[float, float] | None = None
 
     def wait(self, seconds: float) -> int | None:
         try:
             code = self.process.wait(timeout=seconds)
         except subprocess.TimeoutExpired:
             return None
+        self.span = (self.started, time.time())
         (self.case / PID_FILE).unlink(missing_ok=True)
         return code
 
@@ -88,26 +137,44 @@ class _LocalExecution:
         # The pid file stays: a stopped group is found dead by stop_leftover.
         _stop_group(self.process.pid)
         self.process.wait()
+        self.span = (self.started, time.time())
 
 
 class LocalExecutor:
-    """Allrun as a local process in its own session, with OpenFOAM's environment."""
+    """Allrun as a local process in its own session, with OpenFOAM's environment.
+
+    Attributes
+    ----------
+    slots : int
+        The cores that one case may use (its MPI ranks): those of this process.
+    """
 
     def __init__(self) -> None:
         self.slots = len(os.sched_getaffinity(0))
 
-    def start(self, case: Path, argv: Sequence[str], stderr: Path) -> _LocalExecution:
+    def check(self, processes: int) -> None:
+        if processes > self.slots:
+            raise ParameterError("processes", processes, f"at most {self.slots}",
+                                 "the cores that one case may use here")
+
+    def start(self, case: Path, argv: Sequence[str], stderr: Path,
+              processes: int) -> _LocalExecution:
+        started = time.time()
         with stderr.open("wb") as err:
             process = subprocess.Popen(list(argv), cwd=case, env=environ_with_foam(),
                                        stdout=subprocess.DEVNULL, stderr=err,
                                        start_new_session=True)
         (case / PID_FILE).write_text(f"{process.pid}\n")
-        return _LocalExecution(process, case)
+        return _LocalExecution(process, case, started)
 
-    def stop_leftover(self, case: Path) -> None:
+    def adopt(self, case: Path) -> None:
+        # Not a child of this process, it cannot be waited for: stop_leftover stops it.
+        return None
+
+    def stop_leftover(self, case: Path) -> bool:
         pid_file = case / PID_FILE
         if not pid_file.is_file():
-            return
+            return False
         pid = int(pid_file.read_text().split()[0])
         # Still the Allrun started in this case (a reused pid has another cwd)?
         try:
@@ -119,3 +186,4 @@ class LocalExecutor:
                            case.name, pid)
             _stop_group(pid)
         pid_file.unlink()
+        return alive

@@ -4,13 +4,16 @@
 :class:`~pyanalysis.foam.executors.Executor` (a local process group by
 default), reports the solver's progress, stops it at a timeout or when asked
 to, and turns a failure into :class:`CaseFailed` with OpenFOAM's fatal
-message.  With ``resume`` it first brings a case that was cut short back to
+message (or the batch queue's word for why it stopped the job).  With
+``resume`` it first follows a run that a killed driver left going, if the
+executor can (a batch job), or else brings a case that was cut short back to
 its last whole write, and Allrun continues from there (the template's
 controlDict starts from the latest time).  A run that ends without its last
 write (Allrun skips a step whose log exists) is a failure, not a result.
 
 The case keeps the wall time of every start of its Allrun in
-``.allrun.json``, so that a resumed case reports all of it.
+``.allrun.json`` (from its start to its end, a batch job's time in the queue
+left out), so that a resumed case reports all of it.
 """
 
 from __future__ import annotations
@@ -26,10 +29,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pyanalysis import jsonout
-from pyanalysis.errors import ParameterError, check_integer, check_positive
+from pyanalysis.errors import check_integer, check_positive
 from pyanalysis.foam.case import check_case_path, read_parameters
 from pyanalysis.foam.environment import environ_with_foam, require_solver
-from pyanalysis.foam.executors import Executor, LocalExecutor
+from pyanalysis.foam.executors import Execution, ExecutionFailed, Executor, LocalExecutor
 from pyanalysis.foam.fields import drop_incomplete_write, list_times
 from pyanalysis.foam.logs import (
     LOG_PREFIX,
@@ -58,8 +61,8 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 #: How a run can fail: OpenFOAM's fatal error, Allrun's exit status without
-#: one, no last write, the timeout.
-FAILURE_KINDS = ("fatal error", "exit status", "incomplete", "timeout")
+#: one, no last write, the timeout, the batch queue refusing or stopping it.
+FAILURE_KINDS = ("fatal error", "exit status", "incomplete", "timeout", "scheduler")
 
 _STDERR = ".allrun.stderr"
 _ATTEMPTS = ".allrun.json"
@@ -223,7 +226,9 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
     test : bool
         Pass ``-test``: a short, coarse run in ``case/test``.
     resume : bool
-        First bring a case that was cut short back to its last whole write
+        First adopt the run that a killed driver left going, if the executor
+        can follow it (:meth:`~pyanalysis.foam.executors.Executor.adopt`),
+        else bring a case that was cut short back to its last whole write
         (:func:`resume_case`); without it, Allrun still skips the steps whose
         logs exist.
     timeout : float, optional
@@ -245,10 +250,12 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
     ------
     ParameterError
         Before anything runs, if the case's caseParameters are incomplete or
-        out of range, if its path has white space, or if ``processes``
-        exceeds the executor's slots.
+        out of range, if its path has white space, or if the executor
+        cannot run ``processes`` ranks (more than the cores here; options
+        that sbatch refuses).
     CaseFailed
-        With the solver's fatal message, if a step fails.
+        With the solver's fatal message, if a step fails; with the batch
+        queue's reason (kind ``"scheduler"``) if it refused or stopped the job.
     RunInterrupted
         If ``stop`` was set.
     """
@@ -257,32 +264,38 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
     read_parameters(case)
     executor = executor or LocalExecutor()
     processes = check_integer("processes", processes, 1)
-    if processes > executor.slots:
-        raise ParameterError("processes", processes, f"at most {executor.slots}",
-                             "the cores that one case may use here")
+    executor.check(processes)
     if timeout is not None:
         timeout = check_positive("timeout", timeout)
-    if resume:
-        resume_case(case, executor)
     run_dir = case / "test" if test else case
 
-    attempts = _attempts(case) + [[time.time(), None]]
+    execution = executor.adopt(case) if resume else None
+    attempts = _attempts(case)
+    if execution is not None:
+        logger.info("%s: following the run that an earlier driver started", case.name)
+        # The killed driver's record of this start stays open until its end.
+        if not attempts or attempts[-1][1] is not None:
+            attempts.append([time.time(), None])
+    else:
+        if resume:
+            resume_case(case, executor)
+            attempts = _attempts(case)
+        attempts.append([time.time(), None])
     jsonout.write(case / _ATTEMPTS, {"attempts": attempts})
-    execution = executor.start(case, allrun_command(processes, test), case / _STDERR)
-    started = time.monotonic()
     try:
-        while (code := execution.wait(poll)) is None:
-            if stop is not None and stop.is_set():
-                execution.cancel()
-                raise RunInterrupted(str(case))
-            if timeout is not None and time.monotonic() - started > timeout:
-                execution.cancel()
-                raise CaseFailed(case, None, f"stopped after {timeout:g} s without an end",
-                                 "timeout")
-            if progress is not None:
-                progress(latest_solver_time(run_dir / SOLVER_LOG))
+        if execution is None:
+            execution = executor.start(case, allrun_command(processes, test), case / _STDERR,
+                                       processes)
+        code = _follow(case, run_dir, execution, timeout, progress, stop, poll)
+    except ExecutionFailed as exc:
+        reached = latest_solver_time(run_dir / SOLVER_LOG)
+        where = f", at solver time {reached:.6g}" if reached > 0 else ""
+        log = run_dir / SOLVER_LOG
+        raise CaseFailed(case, log if log.is_file() else None, exc.reason + where,
+                         "scheduler") from None
     finally:
-        attempts[-1][1] = time.time()
+        span = execution.span if execution is not None else None
+        attempts[-1] = list(span) if span is not None else [attempts[-1][0], time.time()]
         jsonout.write(case / _ATTEMPTS, {"attempts": attempts})
     failure = run_failure(case, run_dir, code, (case / _STDERR).read_text(errors="replace"))
     if failure is not None:
@@ -293,6 +306,23 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
     wall = allrun_wall_time(case)
     logger.info("ran %s on %d process(es) in %.1f s", run_dir, processes, wall)
     return Run(run_dir, wall)
+
+
+def _follow(case: Path, run_dir: Path, execution: Execution, timeout: float | None,
+            progress: Callable[[float], None] | None, stop: threading.Event | None,
+            poll: float) -> int:
+    """Allrun's exit status, once ``execution`` has ended; cancel it on ``stop`` or at ``timeout``."""
+    started = time.monotonic()
+    while (code := execution.wait(poll)) is None:
+        if stop is not None and stop.is_set():
+            execution.cancel()
+            raise RunInterrupted(str(case))
+        if timeout is not None and time.monotonic() - started > timeout:
+            execution.cancel()
+            raise CaseFailed(case, None, f"stopped after {timeout:g} s without an end", "timeout")
+        if progress is not None:
+            progress(latest_solver_time(run_dir / SOLVER_LOG))
+    return code
 
 
 def clean_case(case: str | Path) -> None:

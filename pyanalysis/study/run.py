@@ -18,6 +18,7 @@ from pyanalysis.campaign.plan import CaseSpec
 from pyanalysis.campaign.run import run_campaign
 from pyanalysis.errors import ParameterError, check_positive
 from pyanalysis.foam.case import read_parameters
+from pyanalysis.foam.executors import Executor
 from pyanalysis.foam.tables import read_total_mass
 from pyanalysis.measures.scene import measure_scene
 from pyanalysis.scenes import scene_dir
@@ -57,8 +58,8 @@ def measure_run(run_dir: Path, spec: CaseSpec) -> dict[str, Any]:
 
 
 def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
-              spin_up: float = 8.0, progress: bool = True,
-              workers: int = 1) -> tuple[list[dict[str, Any]], bool]:
+              spin_up: float = 8.0, progress: bool = True, workers: int = 1,
+              executor: Executor | None = None) -> tuple[list[dict[str, Any]], bool]:
     """Run (or reuse) every case of ``plan`` under ``out`` and measure it.
 
     Parameters
@@ -75,6 +76,8 @@ def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
         Show a progress bar.
     workers : int
         Runs at once.
+    executor : Executor, optional
+        Where the runs go; this machine by default.
 
     Returns
     -------
@@ -96,7 +99,8 @@ def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
         specs = [CaseSpec(run.name, {"scene": scene, "group": run.group, "label": run.label},
                           physics | run.numerics | window) for run in runs]
         summary = run_campaign(specs, Path(out) / scene, measure_run, workers=workers,
-                               progress=progress, description={"study": scene})
+                               executor=executor, progress=progress,
+                               description={"study": scene})
         for run in runs:
             row = summary.rows[run.name]
             record: dict[str, Any] = {"scene": scene, "name": run.name, "group": run.group,
