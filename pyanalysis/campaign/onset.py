@@ -83,7 +83,9 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
             gammas = search.propose()
             specs = plan_cases({"Gamma": gammas}, fixed, seed, max_cases=max_cases,
                                max_cells=max_cells)
-            summary = run_campaign(specs, out, measure_case, workers=workers,
+            # A queue takes the whole round at once (the first has ``initial`` points).
+            summary = run_campaign(specs, out, measure_case,
+                                   workers=None if executor.queued else workers,
                                    processes=processes, executor=executor, progress=progress,
                                    description={"onset_search": True, "fixed": fixed,
                                                 "seed": seed.as_dict()},

@@ -139,7 +139,8 @@ class _Interrupted(Exception):
 
 
 def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *,
-                 workers: int = 1, processes: int = 1, executor: Executor | None = None,
+                 workers: int | None = None, processes: int = 1,
+                 executor: Executor | None = None,
                  timeout: float | None = None, progress: bool = True,
                  command: Sequence[str] | None = None,
                  description: Mapping[str, Any] | None = None, remeasure: bool = False,
@@ -155,8 +156,9 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
         The campaign folder (made if missing).
     measure : callable
         ``measure(case, spec) -> dict`` of JSON-ready measures of a finished case.
-    workers : int
-        Cases run at once.
+    workers : int, optional
+        Cases run at once; by default one, or all of them for an executor
+        with a queue of its own (Slurm: the queue decides what runs).
     processes : int
         MPI ranks per case.
     executor : Executor, optional
@@ -164,7 +166,8 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     timeout : float, optional
         Seconds after which a case is stopped and recorded as failed.
     progress : bool
-        Show the tqdm bar (cases done, running, failed, and time left).
+        Show the tqdm bar (cases done, running, queued in a batch queue, failed,
+        and time left).
     command : sequence of str, optional
         The command line for the manifests; ``sys.argv`` by default.
     description : mapping, optional
@@ -198,11 +201,13 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     processes, write the table and return with ``interrupted`` set.
     """
     require_solver()
-    workers = check_integer("workers", workers, 1)
     processes = check_integer("processes", processes, 1)
     executor = executor or LocalExecutor()
     executor.check(processes)
     specs = list(specs)
+    if workers is None:
+        workers = max(1, len(specs)) if executor.queued else 1
+    workers = check_integer("workers", workers, 1)
     params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells)))
     out = output_folder(check_case_path(out, "out"), "out").resolve()
     with campaign_lock(out):
@@ -276,6 +281,15 @@ class _Campaign:
             self.reached.pop(spec.name, None)
         return row | {"allrun_wall_time_s": allrun_wall_time(case)}
 
+    def _in_flight(self) -> str:
+        """The cases started and not ended, for the bar: running, or still queued."""
+        reached = list(self.reached.values())
+        if not self.executor.queued:
+            return f"{len(reached)} running"
+        # A queued job has no solver time yet
+        running = sum(t > 0 for t in reached)
+        return f"{running} running, {len(reached) - running} queued"
+
     def run(self, description: Mapping[str, Any] | None, remeasure: bool,
             progress: bool) -> CampaignSummary:
         started = time.perf_counter()
@@ -309,7 +323,7 @@ class _Campaign:
                         logger.warning("case %s failed: %s", name, row.get("reason"))
                     finished_time += ends[name]
                     write_results(self.out, self.table)
-                bar.set_description_str(f"{len(summary.done)} done, {len(self.reached)} running, "
+                bar.set_description_str(f"{len(summary.done)} done, {self._in_flight()}, "
                                         f"{len(summary.failed)} failed of {len(todo)}")
                 bar.n = round(min(total, finished_time + sum(self.reached.values())), 3)
                 bar.refresh()

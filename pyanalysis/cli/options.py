@@ -92,10 +92,16 @@ def cancel_folders(folders: Iterable[Path], executor: Any) -> int:
     """``--cancel``: stop what killed drivers left in these campaign folders; exit status 0."""
     from pyanalysis.campaign.run import cancel_campaign
 
+    from pyanalysis.foam.slurm import JOB_FILE
+
     for out in folders:
         if not Path(out).is_dir():
             print(f"{out}: no campaign folder", file=sys.stderr)
             continue
+        # Else the jobs would run on while this says that nothing was left
+        if not executor.queued and any(Path(out).glob(f"*/{JOB_FILE}")):
+            raise ParameterError("--executor", "local", "slurm",
+                                 f"{out} holds the Slurm jobs of a killed driver")
         stopped = cancel_campaign(out, executor)
         print(f"{out}: stopped {len(stopped)} case(s)"
               + (": " + ", ".join(stopped) if stopped else ""))

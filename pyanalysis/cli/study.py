@@ -58,12 +58,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.cancel:
         return cancel_folders([args.out / scene for scene in args.scenes], executor)
     plan = study_plan(tuple(args.scenes), mesh_series(args.coarsest, args.finest), args.middle)
-    workers = args.workers if args.workers is not None else (
-        len(plan) if args.executor == "slurm" else 1)
     try:
         results, interrupted = run_study(args.out, plan, periods=args.periods,
                                          spin_up=args.spin_up, progress=sys.stderr.isatty(),
-                                         workers=workers, executor=executor)
+                                         workers=args.workers, executor=executor)
     except FoamNotBuilt as exc:
         print(f"pyanalysis: {exc}", file=sys.stderr)
         return 1

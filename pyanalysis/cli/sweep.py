@@ -69,8 +69,9 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-seed", action="store_true", help="start from the uniform state")
     parser.add_argument("--workers", type=int, default=None,
                         help="cases run at once: sweep's default 1, with --executor slurm "
-                             "every case queued at once; onset's are the Gamma of a round "
-                             "(k-section; default 1, bisection)")
+                             "every case queued at once; for onset the Gamma per round "
+                             "(k-section; default 1, bisection), a round queued at once "
+                             "through Slurm")
     parser.add_argument("--np", type=int, default=1, dest="processes",
                         help="MPI ranks per case (default 1)")
     parser.add_argument("--max-cases", type=int, default=MAX_CASES,
@@ -198,10 +199,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     seed = _seed(args)
     _check_seed_sides(seed, varied["sideWalls"])
     specs = plan_cases(varied, fixed, seed, max_cases=args.max_cases, max_cells=args.max_cells)
-    workers = args.workers if args.workers is not None else (
-        len(specs) if args.executor == "slurm" else 1)
     try:
-        summary = run_campaign(specs, args.out, measure_case, workers=workers,
+        summary = run_campaign(specs, args.out, measure_case, workers=args.workers,
                                processes=args.processes, executor=executor,
                                progress=sys.stderr.isatty(),
                                description={"varied": varied, "fixed": fixed,

@@ -74,6 +74,10 @@ class Execution(Protocol):
 class Executor(Protocol):
     """Starts Allruns, and finds those that a killed driver left behind."""
 
+    #: Whether runs wait in a queue of the executor's own (a batch system), so
+    #: that a campaign hands it all its cases at once.
+    queued: bool
+
     def check(self, processes: int) -> None:
         """Refuse, before anything is written, runs of ``processes`` MPI ranks that cannot start.
 
@@ -148,6 +152,8 @@ class LocalExecutor:
     slots : int
         The cores that one case may use (its MPI ranks): those of this process.
     """
+
+    queued = False
 
     def __init__(self) -> None:
         self.slots = len(os.sched_getaffinity(0))

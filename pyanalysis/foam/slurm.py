@@ -30,8 +30,8 @@ from __future__ import annotations
 
 import logging
 import math
-import pwd
 import os
+import pwd
 import shlex
 import shutil
 import subprocess
@@ -338,10 +338,15 @@ class _Queue:
         self._warned = -math.inf
 
     def jobs(self, refresh: bool = False) -> tuple[float, dict[str, JobState]]:
-        """``(taken, jobs)``: the last listing that answered, and when it was asked for (monotonic)."""
+        """``(taken, jobs)``: the last listing that answered, and when it was asked for (monotonic).
+
+        With ``refresh``, a listing asked for after this call: threads that
+        ask at once (every case of a campaign starting) share one.
+        """
+        called = time.monotonic()
         with self._lock:
             now = time.monotonic()
-            if refresh or now - self._asked >= self.poll:
+            if (refresh and self._taken < called) or now - self._asked >= self.poll:
                 self._asked = now
                 result = _run(["squeue", f"--user={self.user}", "--states=all", "--noheader",
                                "-O", _SQUEUE_FIELDS])
@@ -476,6 +481,8 @@ class SlurmExecutor:
     settings : SlurmSettings, optional
         The site's partition, time limit, sbatch options, MPI launcher, poll.
     """
+
+    queued = True
 
     def __init__(self, settings: SlurmSettings | None = None) -> None:
         self.settings = settings or SlurmSettings()

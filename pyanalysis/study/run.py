@@ -58,7 +58,7 @@ def measure_run(run_dir: Path, spec: CaseSpec) -> dict[str, Any]:
 
 
 def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
-              spin_up: float = 8.0, progress: bool = True, workers: int = 1,
+              spin_up: float = 8.0, progress: bool = True, workers: int | None = None,
               executor: Executor | None = None) -> tuple[list[dict[str, Any]], bool]:
     """Run (or reuse) every case of ``plan`` under ``out`` and measure it.
 
@@ -74,8 +74,8 @@ def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
         the window is at least two periods (for the probe's tone).
     progress : bool
         Show a progress bar.
-    workers : int
-        Runs at once.
+    workers : int, optional
+        Runs at once (:func:`~pyanalysis.campaign.run.run_campaign`'s default).
     executor : Executor, optional
         Where the runs go; this machine by default.
 

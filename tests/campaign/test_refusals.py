@@ -180,6 +180,31 @@ def test_more_ranks_than_cores_are_refused_first(tmp_path: Path,
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.parametrize(("command", "option", "value"), [
+    (SWEEP, "--partition", "compute"),
+    (SWEEP, "--time", "1:00:00"),
+    (SWEEP, "--sbatch-arg=--account=x", None),
+    (["onset", "--range", "1:1.2"], "--mpi-launcher", "srun"),
+    (["study", "run"], "--site", "slurm.toml"),
+])
+def test_slurm_options_need_the_slurm_executor(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                               command: list[str], option: str,
+                                               value: str | None) -> None:
+    given = [option] if value is None else [option, value]
+    refused(command + given + ["--out", str(tmp_path / "o")], capsys,
+            option.split("=")[0], "with --executor slurm only")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_bad_site_file_is_refused_with_its_key_named(tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    site = tmp_path / "slurm.toml"
+    site.write_text('sbatch_args = ["--ntasks=8"]\n')
+    refused(SWEEP + ["--executor", "slurm", "--site", str(site), "--out", str(tmp_path / "o")],
+            capsys, "--ntasks=8", "--np sets it")
+    assert not (tmp_path / "o").exists()
+
+
 def test_files_get_the_umask_not_0600(tmp_path: Path) -> None:
     write(tmp_path / "t.json", {"a": 1})
     mask = os.umask(0)
