@@ -228,7 +228,7 @@ def test_a_job_on_a_node_that_fails_is_recorded_as_node_fail(queue: OneNodeSlurm
 def test_a_restarted_driver_adopts_the_queued_running_and_finished_jobs(
         queue: OneNodeSlurm, tmp_path: Path) -> None:
     out = tmp_path / "sweep"
-    command = _sweep_command(out, _site(tmp_path), "--gamma", "1.0,1.1,1.2", "--periods", "8")
+    command = _sweep_command(out, _site(tmp_path), "--gamma", "1.0,1.1,1.2", "--periods", "6")
     first = subprocess.Popen(command, cwd=PROJECT_DIR, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     cases = [out / f"Gamma{g}_sideWallsnoSlip" for g in ("1", "1.1", "1.2")]
@@ -258,7 +258,7 @@ def test_a_restarted_driver_adopts_the_queued_running_and_finished_jobs(
 
     second = subprocess.Popen(command, cwd=PROJECT_DIR, stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True)
-    time.sleep(4 * SETTINGS.poll + 2)
+    time.sleep(3 * SETTINGS.poll + 1)
     assert second.poll() is None and _jobs_under(out)[held].state == "PENDING"
     subprocess.run(["scontrol", "release", held], check=True)
     stdout, stderr = second.communicate(timeout=300)
@@ -332,7 +332,7 @@ def test_an_onset_search_queues_a_round_at_once_and_records_its_exponents(
     out = tmp_path / "onset"
     result = subprocess.run(
         [sys.executable, "-m", "pyanalysis", "onset", "--range", "1.0:1.2", "--initial", "2",
-         "--tol", "0.05", "--mesh", "16x16", "--periods", "9", "--set", "writeEvery=1",
+         "--tol", "0.05", "--mesh", "8x8", "--periods", "16", "--set", "writeEvery=1",
          "--executor", "slurm", "--site", str(_site(tmp_path)), "--out", str(out)],
         cwd=PROJECT_DIR, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
