@@ -54,7 +54,9 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
     for a drive's shocks (a stage that does not converge, or a density that
     turns negative in the dilute layer above the bed), that drive and the
     stronger ones are computed again on a grid twice as fine, up to
-    :data:`_REFINEMENTS` times."""
+    :data:`_REFINEMENTS` times.  A point that grows on a grid coarser than the
+    resolving one is computed again on the resolving grid, which decides
+    (the coarse exponent is kept as ``coarse_largest``)."""
     points: list[dict[str, Any]] = []
     previous, refinement = None, 1
     for gamma in sorted(gammas):
@@ -65,6 +67,15 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
             state, refinement = _resolved_state(params, fineness, refinement, previous)
             grid = state.grid
             result = pde_stability(params, modes, L, sides, grid, count=2, base=state)
+            coarse = None
+            if result.largest.exponent >= 0 and fineness * refinement < 1:
+                # A growing mode counts only on the resolving grid: at half of it
+                # (R = 40, Gamma = 1.6) m = 2 gave +0.0067 where the resolving
+                # grid gives -0.036
+                coarse = result.largest.exponent
+                state, _ = _resolved_state(params, 1.0, 1, None)
+                grid = state.grid
+                result = pde_stability(params, modes, L, sides, grid, count=2, base=state)
         except ParameterError as exc:
             if isinstance(exc, StageFailed):
                 grid = Grid(exc.nz, exc.steps)
@@ -72,7 +83,8 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
                            "grid": [grid.nz, grid.steps]})
             previous = None
             continue
-        previous = state.states[-1]
+        # A state on another grid than the column's cannot start the next drive
+        previous = state.states[-1] if coarse is None else None
         top = result.largest
         points.append({
             axis: value, "gamma": float(gamma), "grid": [grid.nz, grid.steps],
@@ -80,7 +92,7 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
             "kinds": {str(e.m): e.modes[0].kind for e in result.exponents},
             "largest": top.exponent, "mode": top.m, "base": result.base,
             "periods": state.periods_marched, "seconds": time.perf_counter() - started,
-        })
+        } | ({} if coarse is None else {"coarse_largest": coarse}))
         logger.info("%s = %g, Gamma = %g: largest exponent %.4g (m = %d)", axis, value,
                     gamma, top.exponent, top.m)
     return points

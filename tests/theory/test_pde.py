@@ -7,6 +7,7 @@ scene's exponents (800 cells and more) is a slow test.
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -125,3 +126,31 @@ def test_a_map_column_refines_its_grid_where_the_shocks_outgrow_it() -> None:
     failed = column(bed, "H", 10.0, [2.0], [1], 10.0, "slip", 0.1)[0]
     assert "exponents" not in failed and "density is not positive" in failed["failed"]
     assert failed["failed"].startswith("grid = '16 cells, 80 steps a period' is out of range")
+
+
+def test_a_map_point_that_grows_on_a_coarse_grid_is_decided_on_the_resolving_grid(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """At R = 40, Gamma = 1.6 half the resolving grid gave m = 2 a growing
+    exponent (+0.0067) that the resolving grid does not (-0.036).  Here the
+    coarse grid's exponents are shifted up by hand, so that the point must be
+    computed again; the resolving grid's own exponents are the ones kept."""
+    import pyanalysis.pde_maps as maps
+
+    bed = BedParameters(gamma=1.2, R=1.0)
+    resolving = Grid.resolving(bed, 1.0)
+    honest = maps.pde_stability
+
+    def coarse_grows(params, modes, L, sides, grid, **kw):  # type: ignore[no-untyped-def]
+        result = honest(params, modes, L, sides, grid, **kw)
+        if grid.nz >= resolving.nz:
+            return result
+        shifted = [SimpleNamespace(m=e.m, exponent=e.exponent + 1.0, modes=e.modes)
+                   for e in result.exponents]
+        return SimpleNamespace(base=result.base, exponents=shifted,
+                               largest=max(shifted, key=lambda e: e.exponent))
+
+    monkeypatch.setattr(maps, "pde_stability", coarse_grows)
+    point = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 0.5)[0]
+    direct = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 1.0)[0]
+    assert point["grid"] == [resolving.nz, resolving.steps]
+    assert point["coarse_largest"] > 0 > point["largest"] == direct["largest"]
