@@ -55,7 +55,8 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
         # by 15-25 times in 16 periods on 12 x 12 (the first-order Euler
         # step of the old template damped it 200 times in 8).
         assert rms[-1] < 0.1 * rms[0]
-        assert row["growth_exponent"] < 0 or row["growth"]["no_result"]
+        # 16 periods leave 6 after the settling ones: an exponent, or its named absence
+        assert row["growth"]["no_result"] or row["growth_exponent"] < 0
         # The VTU holds the full-precision mean flux of the last write.
         vtu = meshio.read(case / MEAN_FLOW_VTU)
         assert vtu.cells[0].data.shape == (144, 4)
