@@ -34,5 +34,5 @@ def test_leading_odd_multiplier_matches_the_seeded_decay(tmp_path: Path) -> None
     row = run_campaign(specs, tmp_path / "seeded", measure_case, progress=False).rows[specs[0].name]
     seeded = row["measures"]
     assert seeded["growth_stderr"] < 1e-3
-    # Measured: -0.00666 (Arnoldi) against -0.00637 +- 0.00005 (seeded)
+    # Measured: -0.00666 (Arnoldi) against -0.00647 +- 0.00003 (seeded, periods 11-40)
     assert abs(floquet.exponents[0] - seeded["growth_exponent"]) < 1e-3
