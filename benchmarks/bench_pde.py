@@ -13,7 +13,7 @@ Run:  .venv/bin/python benchmarks/bench_pde.py [--quick]
    of the same product without the factorised stages (every stage matrix
    assembled and solved anew), which is what made the map impractical.
 2. A (Gamma, k) map of 100 points on two worker processes: 10 drives from
-   1.2 to 3.0, modes m = 1 ... 10 at each (one base state per drive).
+   1.0 to 2.2, modes m = 1 ... 10 at each (one base state per drive).
 Goals from the issue: (1) under 30 s, (2) under 30 minutes.  --quick runs (1)
 only.  Takes about 10 minutes in all.
 """
@@ -27,6 +27,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 from scipy.linalg import solve_banded
 
+from pyanalysis.errors import ParameterError
 from pyanalysis.theory.pde_base import periodic_state
 from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_scheme import _GAMMA_WEIGHT, _HALF_GAMMA, _START_WEIGHT, derivatives
@@ -85,26 +86,32 @@ def one_exponent() -> None:
           f"{slow_s * 1e3:.0f} ms assembled anew (x {slow_s / fast_s:.1f})")
 
 
-def map_column(gamma: float) -> tuple[float, list[float], float]:
+def map_column(gamma: float) -> tuple[float, list[float] | str, float]:
     params = BedParameters(gamma=gamma)
     started = time.perf_counter()
-    result = pde_stability(params, range(1, 11), count=1)
+    try:
+        result = pde_stability(params, range(1, 11), count=1)
+    except ParameterError as exc:
+        return gamma, str(exc), time.perf_counter() - started
     return gamma, [e.exponent for e in result.exponents], time.perf_counter() - started
 
 
 def hundred_points() -> None:
-    gammas = np.linspace(1.2, 3.0, 10)
+    # The drives that the resolving grid carries (at 2.6 the dilute layer above
+    # the bed needs a finer one)
+    gammas = np.linspace(1.0, 2.2, 10)
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=2) as pool:
         columns = list(pool.map(map_column, gammas))
     wall = time.perf_counter() - started
-    largest = max((max(e), g) for g, e, _ in columns)
-    print(f"map of {10 * len(gammas)} points (10 drives x m = 1..10) on 2 workers: "
+    done = [(g, e) for g, e, _ in columns if not isinstance(e, str)]
+    largest = max((max(e), g) for g, e in done)
+    print(f"map of {10 * len(done)} points ({len(done)} drives x m = 1..10) on 2 workers: "
           f"{wall / 60:.1f} min (goal < 30 min: {'met' if wall < 1800 else 'not met'}); "
           f"largest exponent {largest[0]:.4f} at Gamma = {largest[1]:.2f}")
     for gamma, exponents, seconds in columns:
-        print(f"  Gamma {gamma:.2f}: " + " ".join(f"{e:+.4f}" for e in exponents)
-              + f"  ({seconds:.0f} s)")
+        row = exponents if isinstance(exponents, str) else " ".join(f"{e:+.4f}" for e in exponents)
+        print(f"  Gamma {gamma:.2f}: {row}  ({seconds:.0f} s)")
 
 
 def main() -> None:
