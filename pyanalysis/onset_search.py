@@ -175,7 +175,8 @@ class OnsetSearch:
         if self.failed:
             bad = ", ".join(f"{g:.4g}" for g, s in samples if math.isnan(s))
             return OnsetEstimate(False, math.nan, nan2, self.tolerance, samples,
-                                 f"no onset: the case(s) at Gamma = {bad} failed")
+                                 f"no onset: the case(s) at Gamma = {bad} gave no exponent "
+                                 "(the run failed, or was too short or too irregular to fit)")
         bracket = self._bracket()
         if bracket is None:
             g_best, s_best = max(samples, key=lambda gs: gs[1])
