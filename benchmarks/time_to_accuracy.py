@@ -27,9 +27,11 @@ import math
 from pathlib import Path
 from typing import Any
 
+from pyanalysis.study.plan import TIME_SERIES
+
 #: The groups of the study that vary only the mesh or the step, per scheme.
-FAMILIES = {"backward (default)": ("mesh", "time backward"),
-            "Euler": ("mesh Euler", "time Euler")}
+FAMILIES = {"backward (default)": ("mesh", TIME_SERIES["backward"]),
+            "Euler": ("mesh Euler", TIME_SERIES["Euler"])}
 
 
 def within(run: dict[str, Any], amplitude: float, a: float) -> bool:

@@ -1,4 +1,4 @@
-"""``python -m pyanalysis theory pde | pde-onset | pde-map``: the PDE's own stability.
+"""``python -m pyanalysis theory pde | pde-onset | pde-map | pde-levels``: the PDE's own stability.
 
 The x-uniform bouncing state of the full equations between slip (or
 periodic) side walls and the Floquet exponents of its horizontal modes
@@ -45,7 +45,7 @@ def _modes(text: str) -> list[int]:
 
 
 def add_subcommands(sub: argparse._SubParsersAction, as_json: argparse.ArgumentParser) -> None:  # type: ignore[type-arg]
-    """Register ``pde``, ``pde-onset`` and ``pde-map`` under ``theory``."""
+    """Register ``pde``, ``pde-onset``, ``pde-map`` and ``pde-levels`` under ``theory``."""
     bed = argparse.ArgumentParser(add_help=False)
     group = bed.add_argument_group("the bed and its box")
     group.add_argument("--L", type=float, default=10.0, help="box width (default 10)")
