@@ -34,10 +34,11 @@ Array = NDArray[np.float64]
 def hydrostatic_state(params: BedParameters, nz: int) -> Array:
     """The resting bed of mean density ``rho_mean`` in discrete balance.
 
-    The discrete balance (P_j - P_{j-1})/h = -g (rho_{j-1} + rho_j)/2 is solved
-    cell by cell upwards from a bottom density, which is then set by bisection
-    so that the mean density is ``rho_mean``: at Gamma = 0 this state is at
-    rest exactly, not to the order of the scheme.
+    The discrete balance (e(rho_j) - e(rho_{j-1}))/h = -g, with e the
+    enthalpy of the scheme's pressure force, is solved cell by cell upwards
+    from a bottom density, which is then set by bisection so that the mean
+    density is ``rho_mean``: at Gamma = 0 this state is at rest exactly, not
+    to the order of the scheme.
     """
     nz = check_integer("nz", nz, 4)
     h = params.H / nz
@@ -46,12 +47,12 @@ def hydrostatic_state(params: BedParameters, nz: int) -> Array:
         rho = np.empty(nz)
         rho[0] = rho_bottom
         for j in range(1, nz):
-            # P(rho_j) + g h rho_j/2 = P(rho_{j-1}) - g h rho_{j-1}/2: monotone in rho_j
-            target = params.pressure(np.array(rho[j - 1]))[()] - 0.5 * params.g * h * rho[j - 1]
+            # e(rho_j) = e(rho_{j-1}) - g h, and e rises with rho
+            target = params.enthalpy(np.array(rho[j - 1]))[()] - params.g * h
             lo, hi = 0.0, rho[j - 1]
             for _ in range(80):
                 mid = 0.5 * (lo + hi)
-                if params.pressure(np.array(mid))[()] + 0.5 * params.g * h * mid > target:
+                if params.enthalpy(np.array(mid))[()] > target:
                     hi = mid
                 else:
                     lo = mid

@@ -79,6 +79,12 @@ class BedParameters:
         """dP/drho = T/(1 - b rho)^2, the squared sound speed."""
         return self.T / (1.0 - self.b * rho) ** 2
 
+    def enthalpy(self, rho: Array) -> Array:
+        """The potential of the pressure force, (1/rho) grad P = grad enthalpy(rho):
+        T [ln(rho/(1 - b rho)) + 1/(1 - b rho)], whose slope is P'(rho)/rho."""
+        free = 1.0 - self.b * rho
+        return self.T * (np.log(rho / free) + 1.0 / free)
+
     def pressure_curvature(self, rho: Array) -> Array:
         """d2P/drho2 = 2 b T/(1 - b rho)^3."""
         return 2.0 * self.b * self.T / (1.0 - self.b * rho) ** 3

@@ -91,18 +91,28 @@ def _join(rho: Array, w: Array) -> Array:
 
 
 
+def _carried_density(below: Array, above: Array) -> tuple[Array, Array, Array]:
+    """The density a face carries, 2 a b/(a + b), and its slopes in a and b.
+
+    The harmonic mean: the arithmetic mean to second order where the
+    density is resolved, and never more than twice the thinner cell's, so
+    that a cell next to a dense layer cannot be emptied below zero.
+    """
+    total = below + above
+    return 2.0 * below * above / total, 2.0 * (above / total) ** 2, 2.0 * (below / total) ** 2
+
+
 def right_hand_side(y: Array, t: float, params: BedParameters, h: float) -> Array:
     """d y/dt of the semi-discrete equations at time ``t``."""
     nz = (y.size + 1) // 2
     rho, w = _split(y, nz)
-    rho_face = 0.5 * (rho[:-1] + rho[1:])
     flux = np.zeros(nz + 1)
-    flux[1:-1] = rho_face * w[1:-1]
-    p = params.pressure(rho)
+    flux[1:-1] = _carried_density(rho[:-1], rho[1:])[0] * w[1:-1]
+    enthalpy = params.enthalpy(rho)
     wi = w[1:-1]
-    dw = (-wi * (w[2:] - w[:-2]) / (2.0 * h)
+    dw = (-(w[2:] ** 2 - w[:-2] ** 2) / (4.0 * h)
           + params.g * (params.gamma * math.sin(t) - 1.0)
-          - (p[1:] - p[:-1]) / (h * rho_face)
+          - (enthalpy[1:] - enthalpy[:-1]) / h
           + params.nu * (1.0 + params.chi) * (w[2:] - 2.0 * wi + w[:-2]) / h**2)
     out = np.empty_like(y)
     out[0::2] = -(flux[1:] - flux[:-1]) / h
@@ -145,8 +155,6 @@ def derivatives(y: Array, params: BedParameters, h: float) -> Derivatives:
     """
     nz = (y.shape[-1] + 1) // 2
     rho, w = _split(y, nz)
-    rho_face = 0.5 * (rho[..., :-1] + rho[..., 1:])
-    p = params.pressure(rho)
     c2 = params.pressure_slope(rho)
 
     def padded(values: Array, below: bool) -> Array:
@@ -158,23 +166,25 @@ def derivatives(y: Array, params: BedParameters, h: float) -> Derivatives:
             out[..., :-1] = values
         return out
 
-    # Mass: -(F_{j+1} - F_j)/h with F_i = (rho_{i-1} + rho_i) w_i/2
+    # Mass: -(F_{j+1} - F_j)/h with F_i = rho_i' w_i, rho_i' carried from
+    # cells i - 1 and i
     inner = w[..., 1:nz]
-    mass_rho_below = padded(0.5 * inner / h, True)
-    mass_rho_above = padded(-0.5 * inner / h, False)
-    mass_rho = -0.5 * (w[..., 1:] - w[..., :-1]) / h
-    mass_w_below = padded(rho_face / h, True)
-    mass_w_above = padded(-rho_face / h, False)
+    carried, slope_below, slope_above = _carried_density(rho[..., :-1], rho[..., 1:])
+    mass_rho_below = padded(slope_below * inner / h, True)
+    mass_rho_above = padded(-slope_above * inner / h, False)
+    mass_rho = (padded(slope_above * inner, True) - padded(slope_below * inner, False)) / h
+    mass_w_below = padded(carried / h, True)
+    mass_w_above = padded(-carried / h, False)
     # Momentum at the interior faces; w_0 and w_nz are the walls'
     nu = params.nu * (1.0 + params.chi)
-    gradient = (p[..., 1:] - p[..., :-1]) / h
-    mom_w_below = inner / (2.0 * h) + nu / h**2
-    mom_w_above = -inner / (2.0 * h) + nu / h**2
+    mom_w_below = w[..., :nz - 1] / (2.0 * h) + nu / h**2
+    mom_w_above = -w[..., 2:] / (2.0 * h) + nu / h**2
     mom_w_below[..., 0] = 0.0
     mom_w_above[..., -1] = 0.0
-    mom_w = -(w[..., 2:] - w[..., :-2]) / (2.0 * h) - 2.0 * nu / h**2
-    mom_rho_below = c2[..., :-1] / (h * rho_face) + 0.5 * gradient / rho_face**2
-    mom_rho_above = -c2[..., 1:] / (h * rho_face) + 0.5 * gradient / rho_face**2
+    mom_w = np.full(inner.shape, -2.0 * nu / h**2)
+    # The enthalpy's slope is c^2/rho
+    mom_rho_below = c2[..., :-1] / (h * rho[..., :-1])
+    mom_rho_above = -c2[..., 1:] / (h * rho[..., 1:])
     return Derivatives(mass_rho_below, mass_rho, mass_rho_above, mass_w_below, mass_w_above,
                        mom_w_below, mom_w, mom_w_above, mom_rho_below, mom_rho_above,
                        rho=rho, w=w, sound2=c2)
@@ -231,12 +241,10 @@ def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float
         correction, _ = dgbtrs(*factors[:1], 2, 2, residual, factors[1])
         y = y - correction
         size = np.max(np.abs(correction))
+        if not np.isfinite(size) or np.min(y[0::2]) <= 0:
+            break  # the enthalpy has no value at rho <= 0
         if size <= _NEWTON_TOLERANCE * max(1.0, np.max(np.abs(y))):
-            if np.all(np.isfinite(y)) and np.min(y[0::2]) > 0:
-                return y
-            break
-        if not np.isfinite(size):
-            break
+            return y
         if size > 0.1 * previous:
             factors = _factorise(y, params, h, scale)
         previous = size

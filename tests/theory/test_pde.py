@@ -79,11 +79,13 @@ def test_the_linear_map_is_the_derivative_of_the_period_map() -> None:
     mv = PeriodMap(base, 0.0)(x)[keep]
     assert np.max(np.abs(PeriodMap(base, 0.0)(x)[~keep])) == 0.0
     remainders = []
-    for eps in (1e-3, 1e-4):
+    for eps in (1e-3, 1e-4, 1e-5):
         perturbed, _, _ = march(y + eps * v, params, grid)
         remainders.append(np.max(np.abs(perturbed - base.states[-1] - eps * mv)))
-    assert remainders[0] < 1e-3 * np.max(np.abs(mv)) * 1e-3
+    # Quadratic in eps over two decades, and small beside the linear part
     assert remainders[1] == pytest.approx(remainders[0] / 100, rel=0.05)
+    assert remainders[2] == pytest.approx(remainders[1] / 100, rel=0.05)
+    assert remainders[2] < 1e-4 * 1e-5 * np.max(np.abs(mv))
 
 
 def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
@@ -109,23 +111,23 @@ def test_bad_parameters_name_themselves() -> None:
 
 
 def test_a_map_column_refines_its_grid_where_the_shocks_outgrow_it() -> None:
-    """A viscous bed (R = 1): at Gamma = 2.5 the density under-shoots below
-    zero in the dilute layer on the half-resolving grid (48 cells); the
-    column computes that drive again on the resolving grid (80 cells)."""
+    """A viscous bed (R = 1) on a twentieth of the resolving grid: at Gamma = 3
+    the density under-shoots below zero with 32 steps a period; the column
+    computes that drive again on a grid twice as fine (48 steps)."""
     bed = BedParameters(gamma=1.0, R=1.0)
-    points = column(bed, "H", 10.0, [2.0, 2.5], [1], 10.0, "slip", 0.5)
-    half = Grid.resolving(BedParameters(gamma=2.0, R=1.0), 0.5)
-    full = Grid.resolving(BedParameters(gamma=2.5, R=1.0), 1.0)
-    assert points[0]["grid"] == [half.nz, half.steps] and points[0]["exponents"]["1"] < 0
-    assert points[1]["grid"] == [full.nz, full.steps]
-    # The same number as the resolving grid's own, from the same start
-    direct = column(bed, "H", 10.0, [2.5], [1], 10.0, "slip", 1.0)
+    points = column(bed, "H", 10.0, [2.0, 3.0], [1], 10.0, "slip", 0.05)
+    coarse = Grid.resolving(BedParameters(gamma=2.0, R=1.0), 0.05)
+    fine = Grid.resolving(BedParameters(gamma=3.0, R=1.0), 0.1)
+    assert points[0]["grid"] == [coarse.nz, coarse.steps] and points[0]["exponents"]["1"] < 0
+    assert points[1]["grid"] == [fine.nz, fine.steps] != [coarse.nz, coarse.steps]
+    # The same number as the finer grid's own, from the same start
+    direct = column(bed, "H", 10.0, [3.0], [1], 10.0, "slip", 0.1)
     assert points[1]["exponents"]["1"] == pytest.approx(direct[0]["exponents"]["1"], rel=1e-9)
 
     # A grid that is still too coarse once refined is a point's named failure
-    failed = column(bed, "H", 10.0, [2.0], [1], 10.0, "slip", 0.1)[0]
+    failed = column(bed, "H", 10.0, [3.0], [1], 10.0, "slip", 0.025)[0]
     assert "exponents" not in failed and "density is not positive" in failed["failed"]
-    assert failed["failed"].startswith("grid = '16 cells, 80 steps a period' is out of range")
+    assert failed["failed"].startswith("grid = '16 cells, 32 steps a period' is out of range")
 
 
 def test_a_map_point_that_grows_on_a_coarse_grid_is_decided_on_the_resolving_grid(
