@@ -28,10 +28,9 @@ import numpy as np
 from pyanalysis import jsonout
 from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
 from pyanalysis.theory.floquet import floquet_peak
-from pyanalysis.theory.pde_base import periodic_state
 from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_scheme import StageFailed
-from pyanalysis.theory.pde_stability import pde_stability
+from pyanalysis.theory.pde_stability import pde_stability, settled_state
 from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q
 
 __all__ = ["AXES", "column", "crossing", "stability_map", "largest_exponent", "exponent_grid",
@@ -105,7 +104,7 @@ def _resolved_state(params: BedParameters, fineness: float, refinement: int,
     while True:
         try:
             grid = Grid.resolving(params, fineness * refinement)
-            return periodic_state(params, grid, start=start, tolerance=1e-9), refinement
+            return settled_state(params, grid, start=start), refinement
         except StageFailed as exc:
             if refinement >= 2 ** _REFINEMENTS:
                 raise

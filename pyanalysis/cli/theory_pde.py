@@ -143,10 +143,9 @@ def _mode_dict(e: Any) -> dict[str, Any]:
 
 
 def _cmd_pde(args: argparse.Namespace) -> int:
-    from pyanalysis.theory.pde_base import periodic_state
     from pyanalysis.theory.pde_params import Grid
     from pyanalysis.theory.pde_floquet import floquet_modes
-    from pyanalysis.theory.pde_stability import ModeExponent, pde_stability
+    from pyanalysis.theory.pde_stability import ModeExponent, pde_stability, settled_state
 
     params = _bed(args, args.gamma)
     if (args.nz is None) != (args.steps is None):
@@ -156,7 +155,7 @@ def _cmd_pde(args: argparse.Namespace) -> int:
     modes = [check_integer("m", args.m, 1)] if args.m is not None else _modes(args.modes)
     if args.k is not None:
         check_nonnegative("k", args.k)
-    base = periodic_state(params, grid, tolerance=1e-9)
+    base = settled_state(params, grid)
     if args.k is not None:
         result = floquet_modes(base, args.k, count=count)
         exponents = [ModeExponent(0, args.k, result.modes)]
@@ -172,9 +171,10 @@ def _cmd_pde(args: argparse.Namespace) -> int:
         print(dumps(report))
         return 0
     s = report["base_state"]
+    doubled = ", its period doubled: two drive periods" if s["periods"] == 2 else ""
     print(f"x-uniform bouncing state at Gamma = {args.gamma:g} ({grid.nz} cells, "
           f"{grid.steps} steps a period, periodic to {s['periodicity']:.1e} after "
-          f"{s['periods_marched']} periods)")
+          f"{s['periods_marched']} periods{doubled})")
     print(f"  density max/min {s['density_ratio']:.4g}, Mach {s['mach']:.4g}, centre probe "
           f"amplitude {s['probe_amplitude']:.4g} (phase {s['probe_phase']:+.4f} rad)")
     for e in report["modes"]:

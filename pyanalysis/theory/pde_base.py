@@ -74,20 +74,23 @@ def hydrostatic_state(params: BedParameters, nz: int) -> Array:
 
 @dataclass(frozen=True)
 class BaseState:
-    """The periodic x-uniform state, recorded over one period.
+    """The periodic x-uniform state, recorded over its period.
 
     Attributes
     ----------
     params : BedParameters
     grid : Grid
-    states : array, shape (steps + 1, 2 nz - 1)
-        The interleaved state at t = n 2 pi/steps, n = 0 ... steps.
-    stages : array, shape (steps, 2 nz - 1)
+    states : array, shape (periods steps + 1, 2 nz - 1)
+        The interleaved state at t = n 2 pi/steps, n = 0 ... periods steps.
+    stages : array, shape (periods steps, 2 nz - 1)
         The TR-BDF2 stage states, at t = (n + gamma) 2 pi/steps.
     periodicity : float
-        max |y(2 pi) - y(0)| over max |y|: how nearly the state repeats.
+        max |y(2 pi periods) - y(0)| over max |y|: how nearly the state repeats.
     periods_marched : int
-        Periods marched from the hydrostatic start before Newton's method.
+        Periods marched from the hydrostatic start, Newton steps included.
+    periods : int
+        Drive periods in one period of the state: 1, or 2 where the bouncing
+        has doubled its period (a subharmonic state).
     """
 
     params: BedParameters
@@ -96,6 +99,7 @@ class BaseState:
     stages: Array = field(repr=False)
     periodicity: float
     periods_marched: int
+    periods: int = 1
 
     @property
     def z_cells(self) -> Array:
@@ -106,7 +110,7 @@ class BaseState:
     @property
     def times(self) -> Array:
         """The times of :attr:`states`."""
-        return np.arange(self.grid.steps + 1) * self.grid.dt
+        return np.arange(self.states.shape[0]) * self.grid.dt
 
     @property
     def density(self) -> Array:
@@ -128,7 +132,7 @@ class BaseState:
         bound, exact for b = 0); ``mach_local``: the largest |w|/c(rho) at a
         face; ``probe_amplitude``: the amplitude of the drive-frequency tone
         of w at mid-height (the solver's centre probe), with its phase to
-        sin t; the periodicity.
+        sin t; the periodicity and the periods.
         """
         rho, w = self.density[:-1], self.velocity[:-1]
         c_min = np.sqrt(self.params.pressure_slope(rho.min(axis=1)))
@@ -146,7 +150,7 @@ class BaseState:
                 "mach_local": float(local.max()),
                 "probe_amplitude": math.hypot(a, b),
                 "probe_phase": math.atan2(a, b),
-                "periodicity": self.periodicity}
+                "periodicity": self.periodicity, "periods": self.periods}
 
 
 def periodic_state(params: BedParameters, grid: Grid | None = None, *,
@@ -154,7 +158,7 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
                    tolerance: float = 1e-9, max_periods: int = 400,
                    newton: Callable[[Array, BaseState], Array] | None = None,
                    progress: Callable[[int, float], None] | None = None) -> BaseState:
-    """March from the hydrostatic bed until one period maps the state onto itself.
+    """March from the hydrostatic bed until the state repeats every period or every two.
 
     Parameters
     ----------
@@ -165,7 +169,10 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
         The state to march from (e.g. the periodic state of a nearby drive,
         rescaled to this mean density); the hydrostatic bed by default.
     tolerance : float
-        Stop when max |y(t + 2 pi) - y(t)| <= tolerance max |y|.
+        Stop when max |y(t + 2 pi) - y(t)| <= tolerance max |y|, or, for a
+        state that one period moves by more than 1e-3 of its size (not a
+        slowly settling period-one state), when two periods return it to
+        that tolerance: the period-two state, recorded over both periods.
     max_periods : int
         Give up after this many periods of marching (and Newton iterations).
     newton : callable, optional
@@ -178,7 +185,8 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
     Raises
     ------
     ParameterError
-        If the state does not repeat to the tolerance within ``max_periods``.
+        If the state repeats to the tolerance neither every period nor every
+        two within ``max_periods``.
     """
     grid = grid or Grid.resolving(params)
     tolerance = check_positive("tolerance", tolerance)
@@ -189,18 +197,29 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
         raise ParameterError("start", start.shape, f"a state of shape ({2 * grid.nz - 1},)")
     else:
         y = np.array(start, dtype=float)
-    change = math.inf
+    change = double = math.inf
+    before = None  # the period before the last: its start, states and stages
     for period in range(1, max_periods + 1):
         start = y
         y, states, stages = march(y, params, grid, record=True)
-        change = float(np.max(np.abs(y - start)) / np.max(np.abs(y)))
+        size = np.max(np.abs(y))
+        change = float(np.max(np.abs(y - start)) / size)
         if progress is not None:
             progress(period, change)
         logger.debug("base state: period %d, change %.3g", period, change)
         base = BaseState(params, grid, states, stages, change, period)
         if change <= tolerance:
             return base
+        if before is not None:
+            double = float(np.max(np.abs(y - before[0])) / size)
+            if change > 1e-3 and double <= tolerance:
+                return BaseState(params, grid, np.concatenate([before[1], states[1:]]),
+                                 np.concatenate([before[2], stages]), double, period, 2)
+        before = (start, states, stages)
         if newton is not None and change < 1e-3:
-            y = newton(start, base)
+            corrected = newton(start, base)
+            if np.min(corrected[0::2]) > 0:  # not a step that empties a cell
+                y, before = corrected, None
     raise ParameterError("max_periods", max_periods, f"more than {max_periods} periods",
-                         f"the state still changes by {change:.3g} a period")
+                         f"the state still changes by {change:.3g} a period "
+                         f"and by {double:.3g} every two")

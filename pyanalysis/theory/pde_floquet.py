@@ -22,7 +22,8 @@ so that at k = 0 the linear map is the derivative of the discrete one-period
 map.  Its leading eigenvalues, the Floquet multipliers mu, come from Arnoldi
 iteration (ARPACK through :func:`scipy.sparse.linalg.eigs`) with the
 one-period map as the operator; the growth exponent is ln|mu|/(2 pi) per
-unit time.
+unit time.  About a period-two state (the bouncing doubled) the map runs
+over both drive periods and the exponent is ln|mu|/(4 pi).
 
 Linear unknowns, cell by cell: ``(rho1_0, u1_0, w1_1, rho1_1, u1_1, w1_2,
 ..., rho1_{nz-1}, u1_{nz-1})``, a band of three diagonals on each side.
@@ -156,7 +157,7 @@ class PeriodMap:
         self.k = check_in_range("k", k, 0.0, math.inf, low_inclusive=True)
         p, grid = base.params, base.grid
         h = grid.spacing(p.H)
-        self.steps = grid.steps
+        self.steps = base.stages.shape[0]
         self.scale = _HALF_GAMMA * grid.dt
         self.size = linear_size(grid.nz)
 
@@ -167,7 +168,7 @@ class PeriodMap:
         self._factors: list[tuple[Array, Array]] = []
         # Stage and end of each step, in the order the product uses them;
         # assembled a hundred levels at a time to bound the memory.
-        levels = np.empty((2 * grid.steps, base.states.shape[1]))
+        levels = np.empty((2 * self.steps, base.states.shape[1]))
         levels[0::2] = base.stages
         levels[1::2] = base.states[1:]
         for first in range(0, levels.shape[0], 100):
@@ -200,14 +201,16 @@ class PeriodMap:
 
 @dataclass(frozen=True)
 class FloquetMode:
-    """One Floquet multiplier of the one-period map.
+    """One Floquet multiplier of the map over the base state's period.
 
     Attributes
     ----------
     multiplier : complex
-        mu: a perturbation of this mode is multiplied by mu every period.
+        mu: a perturbation of this mode is multiplied by mu every period of
+        the base state (one drive period, or two about a period-two state).
     exponent : float
-        ln|mu|/(2 pi): growth rate per unit time (positive: unstable).
+        ln|mu| over the base state's period: growth rate per unit time
+        (positive: unstable).
     kind : str
         ``real positive`` (the mode keeps its sign period to period),
         ``real negative`` (subharmonic: it flips every period) or
@@ -293,7 +296,8 @@ def floquet_modes(base: BaseState, k: float, count: int = 4,
     for mu in sorted((complex(v) for v in values), key=lambda v: (-abs(v), -v.imag)):
         if any(abs(m.multiplier - mu.conjugate()) <= 1e-8 * abs(mu) for m in modes):
             continue  # the partner of a complex pair
-        modes.append(FloquetMode(mu, math.log(abs(mu)) / (2 * math.pi), _classify(mu)))
+        exponent = math.log(abs(mu)) / (2 * math.pi * base.periods)
+        modes.append(FloquetMode(mu, exponent, _classify(mu)))
     logger.debug("Floquet k = %g: %s (%d matvecs)", k, modes[0], calls)
     return FloquetResult(k, tuple(modes[:count]), calls)
 

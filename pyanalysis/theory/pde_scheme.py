@@ -10,13 +10,20 @@ and the lid (z = H) of the box, in the box frame,
     P = T rho/(1 - b rho),   nu = 1/R,   w = 0 at z = 0 and z = H,
 
 the equations vibratedBedFoam integrates, restricted to x-uniform fields.
+With a constant kinematic viscosity the velocity equation is itself a
+conservation law, dw/dt + d(w^2/2 + e(rho))/dz = ..., with e the enthalpy
+of the closure (de = dP/rho); its inviscid shocks keep w^2/2 + e, not the
+momentum: a layer landing at Mach M is compressed about exp(M^2/2)-fold
+(b = 0), not M^2-fold, which makes the low-T landing layer a thin film.
 The shocks that cross the box twice a period are resolved by the physical
-viscosity (their width is of order nu/c, 0.03 for the paper's scene), so a
-central scheme converges to the solution of the equations themselves:
+viscosity (their width is of order nu/c, 0.03 for the paper's scene), and
+the scheme is conservative in rho and w, so that a shock still has the
+model's jumps where it is thinner than the grid:
 
 - space: finite volumes on a staggered grid, rho at the centres of ``nz``
-  cells and w on the faces; central fluxes rho_f w with the face density the
-  mean of its cells; second order;
+  cells and w on the faces; the mass flux rho_f w with rho_f the harmonic
+  mean of its cells (never more than twice the thinner one's, so that the
+  dilute layer stays positive); the flux of w central; second order;
 - time: TR-BDF2 (a trapezoidal stage to t + gamma h, then BDF2 to t + h,
   gamma = 2 - sqrt 2): one-step, second order and L-stable, so that the
   one-period map is a map of the state alone; every stage is solved by

@@ -101,6 +101,21 @@ def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
     assert s["density_ratio"] > 1 and s["mach"] >= s["mach_local"] > 0
 
 
+def test_a_bed_whose_bouncing_doubles_its_period_is_analysed_over_two_periods() -> None:
+    """T = 2: the landing layer is dense enough that the flights alternate;
+    the state repeats every two drive periods, not every one."""
+    params = BedParameters(gamma=1.2, T=2.0)
+    grid = Grid.resolving(params, 0.5)
+    base = periodic_state(params, grid, tolerance=1e-9)
+    assert base.periods == 2 and base.periodicity <= 1e-9
+    assert base.states.shape == (2 * grid.steps + 1, 2 * grid.nz - 1)
+    half = np.max(np.abs(base.states[grid.steps] - base.states[0])) / np.max(base.states)
+    assert half > 1e-3
+    assert base.summary()["periods"] == 2
+    mode = floquet_modes(base, math.pi / 10.0, count=1).leading
+    assert mode.exponent == pytest.approx(math.log(abs(mode.multiplier)) / (4.0 * math.pi))
+
+
 def test_bad_parameters_name_themselves() -> None:
     with pytest.raises(ParameterError, match="b"):
         BedParameters(gamma=1.2, b=1.5)
