@@ -9,7 +9,8 @@ Run:  .venv/bin/python benchmarks/bench_pde.py [--quick]
 
 1. One converged exponent on one core, at the resolving grid (800 cells,
    800 steps a period): the periodic state marched from the hydrostatic bed
-   to 1e-9, then the leading multipliers of m = 1.  Beside it the baseline
+   and finished by Newton steps to 1e-9 (as the product does), then the
+   leading multipliers of m = 1.  Beside it the baseline
    of the same product without the factorised stages (every stage matrix
    assembled and solved anew), which is what made the map impractical.
 2. A (Gamma, k) map of 100 points on two worker processes: 10 drives from
@@ -28,11 +29,10 @@ import numpy as np
 from scipy.linalg import solve_banded
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.theory.pde_base import periodic_state
 from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_scheme import _GAMMA_WEIGHT, _HALF_GAMMA, _START_WEIGHT, derivatives
 from pyanalysis.theory.pde_floquet import PeriodMap, _apply, _linear_jacobian, floquet_modes
-from pyanalysis.theory.pde_stability import pde_stability, wavenumber
+from pyanalysis.theory.pde_stability import pde_stability, settled_state, wavenumber
 
 SCENE = BedParameters(gamma=1.2)
 
@@ -61,7 +61,7 @@ def unfactorised_product(base, k: float, x: np.ndarray) -> np.ndarray:
 def one_exponent() -> None:
     grid = Grid.resolving(SCENE)
     started = time.perf_counter()
-    base = periodic_state(SCENE, grid, tolerance=1e-9)
+    base = settled_state(SCENE, grid)
     base_s = time.perf_counter() - started
     started = time.perf_counter()
     result = floquet_modes(base, wavenumber(1, 10.0), count=2)

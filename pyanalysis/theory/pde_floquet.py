@@ -307,9 +307,12 @@ def newton_step(y: Array, base: BaseState, tolerance: float = 1e-8) -> Array:
 
     ``base`` is the period recorded from ``y``, so that ``Phi(y)`` is its last
     state and ``M`` (the k = 0 linear map) the derivative of the period map
-    at ``y``.  GMRES on the density and vertical velocity; the system is
-    singular in the direction of a change of mass, which the right-hand side
-    (mass is conserved) does not have.
+    at ``y``.  GMRES on the density and vertical velocity, among the changes
+    that keep the mass: M - I is singular in the direction of a change of
+    mass (the periodic state of another mass; for b = 0 the same state
+    rescaled), and without the restriction round-off in that direction grows
+    unchecked once the residual is near round-off (a step at a residual of
+    1e-8 once took the mass from 100 to 1.5).
     """
     apply = PeriodMap(base, 0.0)
     n = apply.size
@@ -319,15 +322,20 @@ def newton_step(y: Array, base: BaseState, tolerance: float = 1e-8) -> Array:
     def lift(v: Array) -> Array:
         x = np.zeros(n)
         x[keep] = v
+        x[0::3] -= x[0::3].mean()
         return x
+
+    def keeping_mass(v: Array) -> Array:
+        x = lift(v)
+        return apply(x)[keep] - x[keep]
 
     residual = base.states[-1] - y
     size = residual.size
-    operator = LinearOperator((size, size), dtype=float,
-                              matvec=lambda v: apply(lift(v))[keep] - v)
-    correction, info = gmres(operator, -residual, rtol=tolerance, restart=60, maxiter=10)
+    operator = LinearOperator((size, size), dtype=float, matvec=keeping_mass)
+    correction, info = gmres(operator, -residual, rtol=tolerance,
+                             atol=1e-15 * np.max(np.abs(y)), restart=60, maxiter=10)
     if info < 0:
         raise ParameterError("base", "the one-period map", "a well-posed Newton system",
                              "GMRES broke down")
     logger.debug("Newton step: |residual| %.3g, GMRES info %d", np.max(np.abs(residual)), info)
-    return y + correction
+    return y + lift(correction)[keep]

@@ -24,7 +24,7 @@ GAMMA = 1.6
 
 @pytest.mark.slow
 def test_slowest_odd_mode_approaches_the_pde_exponent(tmp_path: Path) -> None:
-    """Measured: PDE -0.0457 (800 cells, 800 steps a period); solver
+    """Measured: PDE -0.0460 (800 cells, 800 steps a period); solver
     -0.0384 at 32 x 32, -0.0435 at 64 x 64, the cheapest mesh within 0.005."""
     pde = pde_stability(BedParameters(gamma=GAMMA), [1]).exponents[0].exponent
     solver = solver_floquet(tmp_path, {"Gamma": GAMMA, "sideWalls": "slip", "nx": 64,

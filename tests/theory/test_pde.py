@@ -19,6 +19,7 @@ from pyanalysis.theory.pde_base import BaseState, hydrostatic_state, periodic_st
 from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_scheme import march
 from pyanalysis.theory.pde_floquet import PeriodMap, floquet_modes, linear_size
+from pyanalysis.theory.pde_stability import settled_state
 
 
 def recorded_period(params: BedParameters, grid: Grid, y: np.ndarray) -> BaseState:
@@ -99,6 +100,10 @@ def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
     assert np.max(np.abs(mass / mass[0] - 1)) < 1e-13
     s = base.summary()
     assert s["density_ratio"] > 1 and s["mach"] >= s["mach_local"] > 0
+    # Newton steps on the period map reach the same state in fewer periods
+    settled = settled_state(params, Grid(100, 200))
+    assert settled.periods_marched < base.periods_marched
+    assert np.max(np.abs(settled.states[0] - base.states[0])) < 1e-7 * np.max(base.states)
 
 
 def test_a_bed_whose_bouncing_doubles_its_period_is_analysed_over_two_periods() -> None:
