@@ -41,19 +41,21 @@ logger = logging.getLogger(__name__)
 #: Parameters a map can run along, besides the drive.
 AXES = ("H", "T", "R", "b", "chi")
 
-#: Times a column's grid is refined twofold where its shocks outgrow it.
-_REFINEMENTS = 1
+#: Times a column's step is halved where a drive's stages fail: a landing
+#: that outpaces the step (at T = 3, Gamma = 2 the layer lands at Mach 3.5
+#: and 448 cells need 1600 steps a period, not the 400 of the sound speed).
+_REFINEMENTS = 2
 
 
 def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float],
            modes: Sequence[int], L: float, sides: str, fineness: float) -> list[dict[str, Any]]:
     """The points of one column: ``axis = value``, every drive of ``gammas`` in order.
 
-    Each state is marched from the one before.  Where the grid is too coarse
-    for a drive's shocks (a stage that does not converge, or a density that
-    turns negative in the dilute layer above the bed), that drive and the
-    stronger ones are computed again on a grid twice as fine, up to
-    :data:`_REFINEMENTS` times.  A point that grows on a grid coarser than the
+    Each state is marched from the one before.  Where the step is too long
+    for a drive's landing (a stage that does not converge, or a density that
+    turns negative), that drive and the stronger ones are computed again
+    with half the step, up to :data:`_REFINEMENTS` times.  A point that grows
+    on a grid coarser than the
     resolving one is computed again on the resolving grid, which decides
     (the coarse exponent is kept as ``coarse_largest``)."""
     points: list[dict[str, Any]] = []
@@ -61,18 +63,18 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
     for gamma in sorted(gammas):
         params = replace(base, gamma=float(gamma), **{axis: float(value)})
         started = time.perf_counter()
-        grid = Grid.resolving(params, fineness * refinement)
+        grid = _grid(params, fineness, refinement)
         try:
             state, refinement = _resolved_state(params, fineness, refinement, previous)
             grid = state.grid
             result = pde_stability(params, modes, L, sides, grid, count=2, base=state)
             coarse = None
-            if result.largest.exponent >= 0 and fineness * refinement < 1:
+            if result.largest.exponent >= 0 and fineness < 1:
                 # A growing mode counts only on the resolving grid: at half of it
                 # (R = 40, Gamma = 1.6) m = 2 gave +0.0067 where the resolving
                 # grid gives -0.036
                 coarse = result.largest.exponent
-                state, _ = _resolved_state(params, 1.0, 1, None)
+                state, _ = _resolved_state(params, 1.0, refinement, None)
                 grid = state.grid
                 result = pde_stability(params, modes, L, sides, grid, count=2, base=state)
         except ParameterError as exc:
@@ -99,17 +101,23 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
 
 def _resolved_state(params: BedParameters, fineness: float, refinement: int,
                     start: Any) -> tuple[Any, int]:
-    """The periodic state on the resolving grid times ``refinement``, refined
-    further while its stages fail; returns the state and the refinement used."""
+    """The periodic state on :func:`_grid`, its step halved further while its
+    stages fail; returns the state and the refinement used."""
     while True:
         try:
-            grid = Grid.resolving(params, fineness * refinement)
-            return settled_state(params, grid, start=start), refinement
+            return settled_state(params, _grid(params, fineness, refinement),
+                                 start=start), refinement
         except StageFailed as exc:
             if refinement >= 2 ** _REFINEMENTS:
                 raise
-            logger.info("Gamma = %g: %s; again on a grid twice as fine", params.gamma, exc)
+            logger.info("Gamma = %g: %s; again with half the step", params.gamma, exc)
             start, refinement = None, 2 * refinement
+
+
+def _grid(params: BedParameters, fineness: float, refinement: int) -> Grid:
+    """The resolving grid times ``fineness``, with ``refinement`` times its steps."""
+    grid = Grid.resolving(params, fineness)
+    return Grid(grid.nz, grid.steps * refinement)
 
 
 def crossing(points: Sequence[dict[str, Any]]) -> float | None:

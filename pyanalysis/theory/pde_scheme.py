@@ -239,17 +239,23 @@ def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float
 
     Newton's method with the Jacobian of the guess (refreshed when the
     iteration slows): the guesses of :func:`step` are second-order
-    accurate, so that a few corrections reach round-off.
+    accurate, so that a few corrections reach round-off.  A correction that
+    would take more than 90% of a cell's density is shortened to that: the
+    enthalpy has no value at rho <= 0.
     """
     factors = _factorise(y, params, h, scale)
     previous = math.inf
     for iteration in range(_NEWTON_ITERATIONS):
         residual = y - scale * right_hand_side(y, t, params, h) - rhs
         correction, _ = dgbtrs(*factors[:1], 2, 2, residual, factors[1])
-        y = y - correction
         size = np.max(np.abs(correction))
-        if not np.isfinite(size) or np.min(y[0::2]) <= 0:
-            break  # the enthalpy has no value at rho <= 0
+        if not np.isfinite(size):
+            y = y - correction
+            break
+        taken = np.max(correction[0::2] / y[0::2])
+        if taken > 0.9:
+            correction *= 0.9 / taken
+        y = y - correction
         if size <= _NEWTON_TOLERANCE * max(1.0, np.max(np.abs(y))):
             return y
         if size > 0.1 * previous:
@@ -271,12 +277,17 @@ def step(y: Array, t: float, params: BedParameters, grid: Grid) -> tuple[Array, 
     dt = grid.dt
     scale = _HALF_GAMMA * dt
     rate = right_hand_side(y, t, params, h)
-    # Guesses: an Euler step to the stage, then the line through y and the stage
-    stage = _solve_stage(y + TRBDF2_GAMMA * dt * rate, y + scale * rate,
-                         t + TRBDF2_GAMMA * dt, params, h, scale)
-    new = _solve_stage(y + (stage - y) / TRBDF2_GAMMA, _GAMMA_WEIGHT * stage - _START_WEIGHT * y,
-                       t + dt, params, h, scale)
+    # Guesses: an Euler step to the stage, then the line through y and the
+    # stage; where a guess empties a cell (a landing film), the last state
+    guess = _positive_or(y + TRBDF2_GAMMA * dt * rate, y)
+    stage = _solve_stage(guess, y + scale * rate, t + TRBDF2_GAMMA * dt, params, h, scale)
+    guess = _positive_or(y + (stage - y) / TRBDF2_GAMMA, stage)
+    new = _solve_stage(guess, _GAMMA_WEIGHT * stage - _START_WEIGHT * y, t + dt, params, h, scale)
     return stage, new
+
+
+def _positive_or(guess: Array, fallback: Array) -> Array:
+    return guess if np.min(guess[0::2]) > 0 else fallback
 
 
 def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
+from pyanalysis import pde_maps
 from pyanalysis.pde_maps import column
 from pyanalysis.theory.continuum import shear_decay_rate, standing_wave
 from pyanalysis.theory.pde_base import BaseState, hydrostatic_state, periodic_state
@@ -130,23 +131,25 @@ def test_bad_parameters_name_themselves() -> None:
         BedParameters(gamma=-1.0)
 
 
-def test_a_map_column_refines_its_grid_where_the_shocks_outgrow_it() -> None:
+def test_a_map_column_halves_its_step_where_the_stages_fail(monkeypatch: pytest.MonkeyPatch) -> None:
     """A viscous bed (R = 1) on a twentieth of the resolving grid: at Gamma = 3
     the density under-shoots below zero with 32 steps a period; the column
-    computes that drive again on a grid twice as fine (48 steps)."""
+    computes that drive again with 64."""
     bed = BedParameters(gamma=1.0, R=1.0)
     points = column(bed, "H", 10.0, [2.0, 3.0], [1], 10.0, "slip", 0.05)
-    coarse = Grid.resolving(BedParameters(gamma=2.0, R=1.0), 0.05)
-    fine = Grid.resolving(BedParameters(gamma=3.0, R=1.0), 0.1)
+    coarse = Grid.resolving(BedParameters(gamma=3.0, R=1.0), 0.05)
     assert points[0]["grid"] == [coarse.nz, coarse.steps] and points[0]["exponents"]["1"] < 0
-    assert points[1]["grid"] == [fine.nz, fine.steps] != [coarse.nz, coarse.steps]
-    # The same number as the finer grid's own, from the same start
-    direct = column(bed, "H", 10.0, [3.0], [1], 10.0, "slip", 0.1)
-    assert points[1]["exponents"]["1"] == pytest.approx(direct[0]["exponents"]["1"], rel=1e-9)
+    assert points[1]["grid"] == [coarse.nz, 2 * coarse.steps]
+    # The same number as that grid's own, from the same start
+    direct = pde_maps.settled_state(BedParameters(gamma=3.0, R=1.0),
+                                    Grid(coarse.nz, 2 * coarse.steps))
+    exponent = floquet_modes(direct, math.pi / 10.0, count=2).leading.exponent
+    assert points[1]["exponents"]["1"] == pytest.approx(exponent, rel=1e-9)
 
-    # A grid that is still too coarse once refined is a point's named failure
+    # A step that is still too long once halved is a point's named failure
+    monkeypatch.setattr(pde_maps, "_REFINEMENTS", 1)
     failed = column(bed, "H", 10.0, [3.0], [1], 10.0, "slip", 0.025)[0]
-    assert "exponents" not in failed and "density is not positive" in failed["failed"]
+    assert "exponents" not in failed
     assert failed["failed"].startswith("grid = '16 cells, 32 steps a period' is out of range")
 
 
@@ -156,11 +159,9 @@ def test_a_map_point_that_grows_on_a_coarse_grid_is_decided_on_the_resolving_gri
     exponent (+0.0067) that the resolving grid does not (-0.036).  Here the
     coarse grid's exponents are shifted up by hand, so that the point must be
     computed again; the resolving grid's own exponents are the ones kept."""
-    import pyanalysis.pde_maps as maps
-
     bed = BedParameters(gamma=1.2, R=1.0)
     resolving = Grid.resolving(bed, 1.0)
-    honest = maps.pde_stability
+    honest = pde_maps.pde_stability
 
     def coarse_grows(params, modes, L, sides, grid, **kw):  # type: ignore[no-untyped-def]
         result = honest(params, modes, L, sides, grid, **kw)
@@ -171,7 +172,7 @@ def test_a_map_point_that_grows_on_a_coarse_grid_is_decided_on_the_resolving_gri
         return SimpleNamespace(base=result.base, exponents=shifted,
                                largest=max(shifted, key=lambda e: e.exponent))
 
-    monkeypatch.setattr(maps, "pde_stability", coarse_grows)
+    monkeypatch.setattr(pde_maps, "pde_stability", coarse_grows)
     point = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 0.5)[0]
     direct = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 1.0)[0]
     assert point["grid"] == [resolving.nz, resolving.steps]
