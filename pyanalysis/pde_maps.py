@@ -52,9 +52,8 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
     """The points of one column: ``axis = value``, every drive of ``gammas`` in order.
 
     Each state is marched from the one before.  Where the step is too long
-    for a drive's landing (a stage that does not converge, or a density that
-    turns negative), that drive and the stronger ones are computed again
-    with half the step, up to :data:`_REFINEMENTS` times.  A point that grows
+    for a drive's landing (a stage that does not converge), that drive and
+    the stronger ones are computed again with half the step, up to :data:`_REFINEMENTS` times.  A point that grows
     on a grid coarser than the
     resolving one is computed again on the resolving grid, which decides
     (the coarse exponent is kept as ``coarse_largest``)."""

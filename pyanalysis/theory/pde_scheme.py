@@ -261,14 +261,9 @@ def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float
         if size > 0.1 * previous:
             factors = _factorise(y, params, h, scale)
         previous = size
-    rho = y[0::2]
-    if not np.all(np.isfinite(y)):
-        reason = "the state is not finite"
-    elif np.min(rho) <= 0:
-        reason = f"the density is not positive (smallest rho {np.min(rho):.3g})"
-    else:
-        reason = "the stage equations did not converge"
-    raise StageFailed(rho.size, round(2.0 * math.pi * _HALF_GAMMA / scale), t, reason)
+    reason = ("the state is not finite" if not np.all(np.isfinite(y))
+              else "the stage equations did not converge")
+    raise StageFailed((y.size + 1) // 2, round(2.0 * math.pi * _HALF_GAMMA / scale), t, reason)
 
 
 def step(y: Array, t: float, params: BedParameters, grid: Grid) -> tuple[Array, Array]:

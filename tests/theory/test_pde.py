@@ -133,8 +133,8 @@ def test_bad_parameters_name_themselves() -> None:
 
 def test_a_map_column_halves_its_step_where_the_stages_fail(monkeypatch: pytest.MonkeyPatch) -> None:
     """A viscous bed (R = 1) on a twentieth of the resolving grid: at Gamma = 3
-    the density under-shoots below zero with 32 steps a period; the column
-    computes that drive again with 64."""
+    the stages do not converge with 32 steps a period; the column computes
+    that drive again with 64."""
     bed = BedParameters(gamma=1.0, R=1.0)
     points = column(bed, "H", 10.0, [2.0, 3.0], [1], 10.0, "slip", 0.05)
     coarse = Grid.resolving(BedParameters(gamma=3.0, R=1.0), 0.05)
