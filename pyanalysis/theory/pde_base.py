@@ -24,11 +24,16 @@ from pyanalysis.errors import ParameterError, check_integer, check_positive
 from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_scheme import _join, march
 
-__all__ = ["BaseState", "hydrostatic_state", "periodic_state"]
+__all__ = ["NEWTON_AFTER", "BaseState", "hydrostatic_state", "periodic_state"]
 
 logger = logging.getLogger(__name__)
 
 Array = NDArray[np.float64]
+
+#: Periods of marching to the tolerance beyond which Newton steps are
+#: cheaper: at the paper's scene they cost 75 s, 40 periods' worth, where
+#: marching settles in 14 periods; at T = 30 marching takes over 400.
+NEWTON_AFTER = 30
 
 
 def hydrostatic_state(params: BedParameters, nz: int) -> Array:
@@ -178,7 +183,10 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
     newton : callable, optional
         ``newton(y, base) -> y_new``: one Newton step on the one-period map
         from the recorded period ``base``, tried once marching has reduced
-        the change per period below 1e-3; :func:`pyanalysis.theory.pde_floquet.newton_step`.
+        the change per period below 1e-3 and its rate of decay predicts more
+        than :data:`NEWTON_AFTER` periods to the tolerance (a step costs tens
+        of periods' worth of linear products);
+        :func:`pyanalysis.theory.pde_floquet.newton_step`.
     progress : callable, optional
         Called with the period and its relative change.
 
@@ -200,7 +208,7 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
     change = double = math.inf
     before = None  # the period before the last: its start, states and stages
     for period in range(1, max_periods + 1):
-        start = y
+        start, previous = y, change
         y, states, stages = march(y, params, grid, record=True)
         size = np.max(np.abs(y))
         change = float(np.max(np.abs(y - start)) / size)
@@ -216,10 +224,17 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
                 return BaseState(params, grid, np.concatenate([before[1], states[1:]]),
                                  np.concatenate([before[2], stages]), double, period, 2)
         before = (start, states, stages)
-        if newton is not None and change < 1e-3:
+        if newton is not None and change < 1e-3 and _slow(change, previous, tolerance):
             corrected = newton(start, base)
             if np.min(corrected[0::2]) > 0:  # not a step that empties a cell
                 y, before = corrected, None
     raise ParameterError("max_periods", max_periods, f"more than {max_periods} periods",
                          f"the state still changes by {change:.3g} a period "
                          f"and by {double:.3g} every two")
+
+
+def _slow(change: float, previous: float, tolerance: float) -> bool:
+    """Whether marching, decaying from ``previous`` to ``change`` a period,
+    needs more than :data:`NEWTON_AFTER` periods more to reach ``tolerance``."""
+    rate = change / previous
+    return not rate < 1.0 or math.log(tolerance / change) / math.log(rate) > NEWTON_AFTER

@@ -54,10 +54,9 @@ def wavenumber(m: int, L: float, sides: str = "slip") -> float:
 
 def settled_state(params: BedParameters, grid: Grid, start: NDArray[np.float64] | None = None,
                   tolerance: float = 1e-9) -> BaseState:
-    """The periodic state, marched until a period changes it by less than 1e-3
-    and then finished by Newton steps on the period map: a hot bed (T = 30)
-    takes about 110 periods to get there, and marching alone would not reach
-    1e-9 in 400; Newton takes it to 1e-14 in four more."""
+    """The periodic state, marched, and finished by Newton steps on the period
+    map where marching settles slowly: a hot bed (T = 30) would not reach
+    1e-9 in 400 periods of marching alone; with Newton it does in 119."""
     return periodic_state(params, grid, start=start, tolerance=tolerance, newton=newton_step)
 
 

@@ -101,10 +101,18 @@ def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
     assert np.max(np.abs(mass / mass[0] - 1)) < 1e-13
     s = base.summary()
     assert s["density_ratio"] > 1 and s["mach"] >= s["mach_local"] > 0
-    # Newton steps on the period map reach the same state in fewer periods
-    settled = settled_state(params, Grid(100, 200))
-    assert settled.periods_marched < base.periods_marched
-    assert np.max(np.abs(settled.states[0] - base.states[0])) < 1e-7 * np.max(base.states)
+
+
+def test_newton_steps_settle_a_hot_bed_that_marching_leaves_unsettled() -> None:
+    """T = 30: marching alone still changes the state by 3e-4 a period after
+    200 periods; Newton steps on the period map settle it, keeping its mass."""
+    params = BedParameters(gamma=1.2, T=30.0)
+    grid = Grid(32, 128)
+    with pytest.raises(ParameterError, match="max_periods"):
+        periodic_state(params, grid, max_periods=200)
+    settled = settled_state(params, grid)
+    assert settled.periodicity <= 1e-9 and settled.periods_marched < 200
+    assert np.max(np.abs(settled.density.sum(axis=1) / grid.nz - 1.0)) < 1e-10
 
 
 def test_a_bed_whose_bouncing_doubles_its_period_is_analysed_over_two_periods() -> None:
