@@ -8,9 +8,9 @@ H = L = 10, b = chi = 0, units g = omega = 1.
 Run:  .venv/bin/python benchmarks/bench_pde.py [--quick]
 
 1. One converged exponent on one core, at the resolving grid (800 cells,
-   800 steps a period): the periodic state marched from the hydrostatic bed
-   and finished by Newton steps to 1e-9 (as the product does), then the
-   leading multipliers of m = 1.  Beside it the baseline
+   800 steps a period): the periodic state as the product settles it (here
+   marched from the hydrostatic bed to 1e-9: marching is fast enough that
+   no Newton step is taken), then the leading multipliers of m = 1.  Beside it the baseline
    of the same product without the factorised stages (every stage matrix
    assembled and solved anew), which is what made the map impractical.
 2. A (Gamma, k) map of 100 points on two worker processes: 10 drives from

@@ -42,7 +42,7 @@ logger = logging.getLogger(__name__)
 AXES = ("H", "T", "R", "b", "chi")
 
 #: Times a column's step is halved where a drive's stages fail: a landing
-#: that outpaces the step (at T = 3, Gamma = 2 the layer lands at Mach 3.5
+#: that outpaces the step (at T = 3, Gamma = 2 the state reaches Mach 3.7
 #: and 448 cells need 1600 steps a period, not the 400 of the sound speed).
 _REFINEMENTS = 2
 
@@ -53,9 +53,9 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
 
     Each state is marched from the one before.  Where the step is too long
     for a drive's landing (a stage that does not converge), that drive and
-    the stronger ones are computed again with half the step, up to :data:`_REFINEMENTS` times.  A point that grows
-    on a grid coarser than the
-    resolving one is computed again on the resolving grid, which decides
+    the stronger ones are computed again with half the step, up to
+    :data:`_REFINEMENTS` times.  A point that grows on a grid coarser than
+    the resolving one is computed again on the resolving grid, which decides
     (the coarse exponent is kept as ``coarse_largest``)."""
     points: list[dict[str, Any]] = []
     previous, refinement = None, 1

@@ -236,5 +236,7 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
 def _slow(change: float, previous: float, tolerance: float) -> bool:
     """Whether marching, decaying from ``previous`` to ``change`` a period,
     needs more than :data:`NEWTON_AFTER` periods more to reach ``tolerance``."""
-    rate = change / previous
-    return not rate < 1.0 or math.log(tolerance / change) / math.log(rate) > NEWTON_AFTER
+    rate = change / previous  # 0 on the first period: no rate measured yet
+    if rate >= 1.0:
+        return True
+    return rate > 0.0 and math.log(tolerance / change) / math.log(rate) > NEWTON_AFTER

@@ -101,6 +101,11 @@ def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
     assert np.max(np.abs(mass / mass[0] - 1)) < 1e-13
     s = base.summary()
     assert s["density_ratio"] > 1 and s["mach"] >= s["mach_local"] > 0
+    # A start already near the state (a map's previous drive) settles from
+    # its first period, before any rate of decay is known
+    start = base.states[0].copy()
+    start[1::2] += 1e-5
+    assert settled_state(params, Grid(100, 200), start=start).periodicity <= 1e-9
 
 
 def test_newton_steps_settle_a_hot_bed_that_marching_leaves_unsettled() -> None:
