@@ -68,13 +68,30 @@ class Tone:
     sine_fraction: float
 
 
-def _sine_fit(t: NDArray[np.float64], y: NDArray[np.float64],
-              omega: float) -> tuple[NDArray[np.float64], float]:
-    """Least-squares ``c + a cos(omega t) + b sin(omega t)``: coefficients and residual."""
+def _time_weights(t: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Each sample's share of the record's duration (the trapezoidal rule's weights).
+
+    A solver's adaptive step samples a shock-carrying signal most densely
+    where it is steepest; weighted by count, a fit favours those instants
+    (in the solver's column at 64 cells, Gamma = 1.2, it put the centre
+    probe's phase 0.044 rad and its amplitude 1% off the drive-frequency
+    Fourier component over the same periods).
+    """
+    weights = np.empty_like(t)
+    weights[1:-1] = 0.5 * (t[2:] - t[:-2])
+    weights[0], weights[-1] = 0.5 * (t[1] - t[0]), 0.5 * (t[-1] - t[-2])
+    return weights
+
+
+def _sine_fit(t: NDArray[np.float64], y: NDArray[np.float64], omega: float,
+              weights: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
+    """Least-squares ``c + a cos(omega t) + b sin(omega t)`` in the time-weighted
+    norm: coefficients and weighted residual."""
     basis = np.column_stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)])
-    coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+    root = np.sqrt(weights)
+    coef, *_ = np.linalg.lstsq(basis * root[:, None], y * root, rcond=None)
     residual = y - basis @ coef
-    return coef, float(residual @ residual)
+    return coef, float(weights @ residual**2)
 
 
 def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
@@ -107,8 +124,8 @@ def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
     Two stages.  A Hann-windowed FFT of the signal interpolated onto a
     uniform grid picks the peak bin, refined by a parabola through the log
     magnitudes of the bin and its neighbours.  That estimate seeds a
-    least-squares fit of ``c + a cos(omega t) + b sin(omega t)`` to the raw
-    samples, minimised over omega within one bin: the fitted frequency is
+    least-squares fit of ``c + a cos(omega t) + b sin(omega t)`` to the
+    samples, each weighted by its share of the record's time, minimised over omega within one bin: the fitted frequency is
     limited by the noise, not by the bin width ``2 pi/(t_end - t_start)``,
     so a record of a few tens of periods resolves far below 1% of the drive.
     """
@@ -144,19 +161,20 @@ def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
                              f"({2 * math.pi / omega_guess:.4g}) after t_start",
                              "the tone is too slow for the record")
 
-    best = minimize_scalar(lambda w: _sine_fit(time, y, w)[1],
+    weights = _time_weights(time)
+    best = minimize_scalar(lambda w: _sine_fit(time, y, w, weights)[1],
                            bounds=(omega_guess - bin_width, omega_guess + bin_width),
                            method="bounded", options={"xatol": 1e-10 * omega_guess})
     omega = float(best.x)
-    (c, a, b), residual = _sine_fit(time, y, omega)
+    (c, a, b), residual = _sine_fit(time, y, omega, weights)
     amplitude = math.hypot(a, b)
     # a cos + b sin = r sin(omega t + phase).  The phase is taken from the
     # component at the drive frequency, so that a tone a hair off the drive
     # does not make it depend on the time origin.
-    (_, a_drive, b_drive), _ = _sine_fit(time, y, omega_drive)
+    (_, a_drive, b_drive), _ = _sine_fit(time, y, omega_drive, weights)
     phase = math.atan2(a_drive, b_drive)
     logger.debug("tone: FFT %.6g, fit %.8g, amplitude %.6g", omega_guess, omega, amplitude)
-    spread = float(np.sum((y - y.mean()) ** 2))
+    spread = float(weights @ (y - weights @ y / weights.sum()) ** 2)
     return Tone(omega=omega, amplitude=amplitude, phase=phase, mean=float(c),
                 sine_fraction=1.0 - residual / spread)
 

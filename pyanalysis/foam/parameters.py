@@ -48,8 +48,11 @@ BOXES = ("twoD", "threeD")
 #: the files of the template's system/convection and system/faceDensity.
 CONVECTION_SCHEMES = ("upwind", "linearUpwind", "linear")
 FACE_DENSITY_SCHEMES = ("limitedLinear", "upwind", "linear")
-#: Pressure equations: the template's system/formulation files.
+#: Pressure (enthalpy) equations: the template's system/formulation files.
 FORMULATIONS = ("transonic", "subsonic")
+#: Forms of the velocity equation: per unit mass as the paper writes it
+#: (its shocks keep the model's jumps), or rho U conserved.
+EQUATION_FORMS = ("velocity", "momentum")
 #: Time schemes (ddtSchemes default): the template's system/timeScheme files.
 TIME_SCHEMES = ("Euler", "backward", "CrankNicolson")
 
@@ -147,6 +150,7 @@ RANGES: dict[str, Range] = {
     "convectionScheme": Range("choice", choices=CONVECTION_SCHEMES),
     "faceDensityScheme": Range("choice", choices=FACE_DENSITY_SCHEMES),
     "formulation": Range("choice", choices=FORMULATIONS),
+    "equationForm": Range("choice", choices=EQUATION_FORMS),
     "nOuterCorrectors": _COUNT,
     "nCorrectors": _COUNT,
     # No looser than the first corrector's relative tolerance
@@ -249,6 +253,7 @@ class CaseParameters:
     convectionScheme: str
     faceDensityScheme: str
     formulation: str
+    equationForm: str
     nOuterCorrectors: int
     nCorrectors: int
     solverTolerance: float

@@ -1,8 +1,27 @@
-// Momentum per unit volume: the paper's viscous force per unit mass, times rho
+// The velocity equation per unit mass, as the paper writes it, with the
+// advection in Lamb's form (U.grad)U = grad(K) - U x curl(U), K = |U|^2/2.
+// In an x-uniform column the curl vanishes and the equation is the
+// conservation law d(w)/dt + d(K + e)/dz = ...: K and, in eEqn.H, the
+// enthalpy e enter as face values, so a captured shock keeps the model's
+// jump in K + e.  The advection is explicit, iterated by the outer
+// correctors; its face K is upwind-biased along the volume flux phiv.
+if (pimple.firstIter())
+{
+    twoOldLevels = ddtUScheme == "backward" && U.nOldTimes() >= 2;
+}
+
+K = 0.5*magSqr(U);
+K.correctBoundaryConditions();
+
 tmp<fvVectorMatrix> tUEqn
 (
-    fvm::ddt(rho, U) + fvm::div(phi, U)
-  - rho()*bed.viscousForce(U)
+    fvm::ddt(U) - bed.viscousForce(U)
+ ==
+  - fvc::surfaceIntegrate
+    (
+        mesh.Sf()*fvc::interpolate(K, phiv, "interpolate(K)")
+    )
+  + (U ^ fvc::curl(U))
 );
 fvVectorMatrix& UEqn = tUEqn.ref();
 
@@ -14,8 +33,8 @@ if (pimple.momentumPredictor())
      ==
         reconstruct
         (
-            fvc::interpolate(rho)*(bodyForce & mesh.Sf())
-          - fvc::snGrad(p)*mesh.magSf()
+            (bodyForce & mesh.Sf())
+          - fvc::snGrad(e)*mesh.magSf()
         )
     );
 }

@@ -49,10 +49,105 @@ const fluxReconstruction reconstruct(mesh);
 
 volScalarField psi("psi", bed.psi(rho));
 
+// The enthalpy of the closure, de = dP/rho: the velocity form's pressure
+// variable, with the boundary conditions of p.
+volScalarField e
+(
+    IOobject
+    (
+        "e",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE
+    ),
+    mesh,
+    dimensionedScalar(sqr(dimVelocity), Zero),
+    p.boundaryField().types()
+);
+mesh.setFluxRequired(e.name());
+
+// The form of the velocity equation (the header says why velocity is the
+// default): pimple.dict() is fvSolution's PIMPLE, where numerics live.
+enum class equationForm { velocity, momentum };
+const Enum<equationForm> equationFormNames
+({
+    { equationForm::velocity, "velocity" },
+    { equationForm::momentum, "momentum" },
+});
+const equationForm form = equationFormNames.getOrDefault
+(
+    "equationForm",
+    pimple.dict(),
+    equationForm::velocity
+);
+Info<< "Equation form: " << equationFormNames[form] << nl << endl;
+
+// The velocity form's face velocities keep their own history with the
+// coefficients of ddt(U) (eEqn.H): Euler, or backward.
+const word ddtUScheme(mesh.ddtScheme("ddt(U)"));
+if
+(
+    form == equationForm::velocity
+ && ddtUScheme != "Euler" && ddtUScheme != "backward"
+)
+{
+    FatalErrorInFunction
+        << "equationForm velocity takes the time scheme Euler or backward,"
+        << " not " << ddtUScheme << nl << exit(FatalError);
+}
+// Whether this step's ddt(U) takes two old levels: backward from its
+// second step on, as the scheme itself decides (UEqn.H)
+bool twoOldLevels = false;
+
 bed.checkBounded(rho, U);
 #include "closure.H"
 
 #include "compressibleCreatePhi.H"
+
+// The velocity form's face velocity flux, read back on a restart so that the
+// first step's advection is upwinded as the uninterrupted run's was
+surfaceScalarField phiv
+(
+    IOobject
+    (
+        "phiv",
+        runTime.timeName(),
+        mesh,
+        IOobject::READ_IF_PRESENT,
+        form == equationForm::velocity ? IOobject::AUTO_WRITE : IOobject::NO_WRITE
+    ),
+    fvc::flux(U)
+);
+
+if (form == equationForm::velocity)
+{
+    phiv.oldTime().writeOpt() = IOobject::AUTO_WRITE;
+}
+
+// Kinetic energy per unit mass, the velocity form's advected quantity.  A
+// wall carries no flux of it: the wall cell would otherwise feel the whole
+// K of its neighbour (a falling layer, K = w^2/2, pushed into the plate),
+// while its enthalpy force, balanced on the wall face, counts only the
+// interior face.
+wordList KPatchTypes(mesh.boundary().size(), zeroGradientFvPatchScalarField::typeName);
+forAll(mesh.boundary(), patchi)
+{
+    const word& patchType = mesh.boundary()[patchi].type();
+    if (polyPatch::constraintType(patchType))
+    {
+        KPatchTypes[patchi] = patchType;  // cyclic, empty, processor
+    }
+}
+volScalarField K
+(
+    IOobject("K", runTime.timeName(), mesh),
+    mesh,
+    dimensionedScalar(sqr(dimVelocity), Zero),
+    KPatchTypes
+);
+K = 0.5*magSqr(U);
+K.correctBoundaryConditions();
 
 // A two-level time scheme (backward) needs the previous time level too:
 // written with every time, it lets a restart continue with the same scheme

@@ -167,6 +167,29 @@ Foam::vibratedBed::drhodp(const volScalarField& rho) const
 
 
 Foam::tmp<Foam::volScalarField>
+Foam::vibratedBed::e(const volScalarField& rho) const
+{
+    // The logarithm takes a density in the units of rho; the enthalpy's
+    // constant is free, since only its gradient acts.
+    const dimensionedScalar unitDensity("unitDensity", rho.dimensions(), 1);
+
+    if (idealGas())
+    {
+        return T_*log(rho/unitDensity);
+    }
+    const volScalarField packing(b_*rho);
+    return T_*(log(rho/(unitDensity*(1 - packing))) + packing/(1 - packing));
+}
+
+
+Foam::tmp<Foam::volScalarField>
+Foam::vibratedBed::drhode(const volScalarField& rho) const
+{
+    return rho*sqr(1 - b_*rho)/T_;
+}
+
+
+Foam::tmp<Foam::volScalarField>
 Foam::vibratedBed::c(const volScalarField& rho) const
 {
     return sqrt(T_)/(1 - b_*rho);

@@ -123,6 +123,14 @@ public:
         //  closure about the latest pressure
         tmp<volScalarField> drhodp(const volScalarField& rho) const;
 
+        //- Enthalpy of the closure, de = dP/rho:
+        //  e = T [ln(rho/(1 - b rho)) + b rho/(1 - b rho)], T ln(rho) for b = 0
+        tmp<volScalarField> e(const volScalarField& rho) const;
+
+        //- Its inverse slope drho/de = rho (1 - b rho)^2/T, which linearises
+        //  the closure about the latest enthalpy
+        tmp<volScalarField> drhode(const volScalarField& rho) const;
+
         //- Sound speed, sqrt(dP/drho) = sqrt(T)/(1 - b rho)
         tmp<volScalarField> c(const volScalarField& rho) const;
 

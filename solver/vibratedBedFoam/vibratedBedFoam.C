@@ -106,15 +106,31 @@ int main(int argc, char *argv[])
                 #include "closure.H"
             }
 
-            #include "UEqn.H"
-
-            // --- Pressure corrector loop
-            while (pimple.correct())
+            if (form == equationForm::velocity)
             {
-                #include "pEqn.H"
-                #include "rhoEqn.H"
-                bed.checkBounded(rho, U);
-                #include "closure.H"
+                #include "UEqn.H"
+
+                // --- Enthalpy corrector loop
+                while (pimple.correct())
+                {
+                    #include "eEqn.H"
+                    #include "rhoEqn.H"
+                    bed.checkBounded(rho, U);
+                    #include "closure.H"
+                }
+            }
+            else
+            {
+                #include "rhoUEqn.H"
+
+                // --- Pressure corrector loop
+                while (pimple.correct())
+                {
+                    #include "pEqn.H"
+                    #include "rhoEqn.H"
+                    bed.checkBounded(rho, U);
+                    #include "closure.H"
+                }
             }
         }
 
