@@ -8,7 +8,7 @@ Courant limit of 10 and a 500-period run.  Each must end bounded (rho > 0,
 mass conserved to 1e-10, no secular growth) or as a named failure (the
 solver's fatal message); an unbounded run or a hang is a defect.
 
-Run:  .venv/bin/python benchmarks/extremes.py [--out runs/extremes] [--timeout 300]
+Run:  .venv/bin/python benchmarks/extremes.py [--out runs/extremes] [--cpu-limit 300]
 
 Writes ``extremes.md`` (the outcome table) and ``extremes.json`` into the
 output folder; exits 1 if any case ended unbounded or hung.  One core; about
@@ -35,12 +35,12 @@ def _fmt(x: float | None, spec: str) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("runs/extremes"))
-    parser.add_argument("--timeout", type=float, default=300.0, help="seconds per case")
+    parser.add_argument("--cpu-limit", type=float, default=300.0, help="CPU seconds per case")
     args = parser.parse_args()
     cases = args.out / "cases"
     if cases.exists():
         shutil.rmtree(cases)
-    rows = run_extremes(list(EXTREME_CASES), cases, timeout=args.timeout,
+    rows = run_extremes(list(EXTREME_CASES), cases, cpu_limit=args.cpu_limit,
                         progress=sys.stderr.isatty())
     meta = provenance()
     lines = ["| case | changed from the convection scene | outcome | periods run | wall s | "
@@ -55,7 +55,7 @@ def main() -> int:
                      f"{_fmt(m.get('mass_deviation'), '.1e')} | {_fmt(m.get('growth'), '.2f')} | "
                      f"{o.detail[:160]} |")
     header = (f"# Stability at the extremes\n\n{meta['date']}, {meta['machine']}, commit "
-              f"{meta['commit']}; timeout {args.timeout:g} s per case.\n\n")
+              f"{meta['commit']}; at most {args.cpu_limit:g} CPU s per case.\n\n")
     jsonout.write_text(args.out / "extremes.md", header + "\n".join(lines) + "\n")
     jsonout.write(args.out / "extremes.json",
                   {"meta": meta, "cases": {n: {"kind": o.kind, "detail": o.detail,

@@ -12,7 +12,7 @@ to an extreme, on a coarse mesh.  A run has one of four outcomes
 - ``named failure``: the solver stopped early with its fatal message (the
   guards of rho <= 0, b rho >= 1 and non-finite values, or a bad input);
 - ``unbounded``: it finished but broke one of the bounds above, a defect;
-- ``hang``: it did not finish within the timeout and was stopped, a defect.
+- ``hang``: it did not finish within its CPU limit and was stopped, a defect.
 
 The cases run as one campaign (:func:`run_extremes`), whose measures are
 each run's records and, for a finished one, its classification.
@@ -42,6 +42,7 @@ __all__ = [
     "MASS_TOLERANCE",
     "EXTREME_CASES",
     "SLOW_CASES",
+    "WALL_FACTOR",
     "Outcome",
     "growth_ratio",
     "classify",
@@ -82,6 +83,9 @@ EXTREME_CASES: dict[str, dict[str, Any]] = {
 
 #: Cases too long for the default test suite.
 SLOW_CASES = ("500 periods",)
+#: The clock's limit on a case, in units of its CPU limit: a last resort for
+#: a run that stops using the CPU (a deadlock), far above any load's slowing.
+WALL_FACTOR = 10
 
 
 @dataclass(frozen=True)
@@ -194,14 +198,14 @@ def _measure(case: Path, spec: CaseSpec) -> dict[str, Any]:
     return records | {"kind": kind, "detail": detail}
 
 
-def _outcome(row: dict[str, Any], timeout: float) -> Outcome:
+def _outcome(row: dict[str, Any]) -> Outcome:
     measures = dict(row.get("measures") or {})
     periods = measures.pop("periods", math.nan if row.get("failure") == "timeout" else 0.0)
     wall = row.get("allrun_wall_time_s", math.nan)
     if row["status"] == "done":
         kind, detail = measures.pop("kind"), measures.pop("detail")
     elif row.get("failure") == "timeout":
-        kind, detail, measures = "hang", f"stopped after {timeout:g} s", {}
+        kind, detail, measures = "hang", row["reason"], {}
     elif row.get("failure") == "fatal error":
         kind, detail = "named failure", row["reason"]
     else:
@@ -213,27 +217,31 @@ def _case_name(name: str) -> str:
     return name.replace(" ", "_")
 
 
-def run_extremes(names: Sequence[str], folder: str | Path, timeout: float = 120.0,
+def run_extremes(names: Sequence[str], folder: str | Path, cpu_limit: float = 120.0,
                  workers: int = 1, progress: bool = False) -> dict[str, Outcome]:
     """Make and run the hard cases ``names`` in ``folder`` (a campaign folder), each
-    within ``timeout`` seconds.
+    within ``cpu_limit`` seconds of CPU.
 
     Returns
     -------
     dict
-        Each case's :class:`Outcome`, by name.  A run still going at the
-        timeout is stopped (its process group) and reported as ``hang``.
+        Each case's :class:`Outcome`, by name.  A run that has used
+        ``cpu_limit`` CPU seconds without an end is stopped (its process
+        group) and reported as ``hang``: a bound on the work, which a busy
+        machine does not bring closer.  The clock stops a run only at
+        :data:`WALL_FACTOR` times that, should it stop using the CPU.
     """
-    timeout = check_positive("timeout", timeout)
+    cpu_limit = check_positive("cpu_limit", cpu_limit)
     specs = [CaseSpec(_case_name(check_choice("case", n, tuple(EXTREME_CASES))), {"case": n},
                       EXTREME_CASES[n]) for n in names]
-    summary = run_campaign(specs, folder, _measure, workers=workers, timeout=timeout,
+    summary = run_campaign(specs, folder, _measure, workers=workers,
+                           timeout=WALL_FACTOR * cpu_limit, cpu_limit=cpu_limit,
                            progress=progress, measure_failed=_records,
-                           description={"extremes": list(names), "timeout": timeout})
-    return {n: _outcome(summary.rows[_case_name(n)], timeout) for n in names
+                           description={"extremes": list(names), "cpu_limit": cpu_limit})
+    return {n: _outcome(summary.rows[_case_name(n)]) for n in names
             if summary.rows[_case_name(n)] is not None}
 
 
-def run_extreme(name: str, folder: str | Path, timeout: float = 120.0) -> Outcome:
-    """Make and run the hard case ``name`` in ``folder``, within ``timeout`` seconds."""
-    return run_extremes([name], folder, timeout)[name]
+def run_extreme(name: str, folder: str | Path, cpu_limit: float = 120.0) -> Outcome:
+    """Make and run the hard case ``name`` in ``folder``, within ``cpu_limit`` CPU seconds."""
+    return run_extremes([name], folder, cpu_limit)[name]

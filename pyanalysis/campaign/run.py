@@ -141,8 +141,8 @@ class _Interrupted(Exception):
 def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *,
                  workers: int | None = None, processes: int = 1,
                  executor: Executor | None = None,
-                 timeout: float | None = None, progress: bool = True,
-                 command: Sequence[str] | None = None,
+                 timeout: float | None = None, cpu_limit: float | None = None,
+                 progress: bool = True, command: Sequence[str] | None = None,
                  description: Mapping[str, Any] | None = None, remeasure: bool = False,
                  measure_failed: Measure | None = None, max_cases: int = MAX_CASES,
                  max_cells: int = MAX_CELLS) -> CampaignSummary:
@@ -165,6 +165,9 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
         Where the cases run; this machine by default.
     timeout : float, optional
         Seconds after which a case is stopped and recorded as failed.
+    cpu_limit : float, optional
+        CPU seconds after which a local case is stopped and recorded as
+        failed (:func:`pyanalysis.foam.runner.run_case`).
     progress : bool
         Show the tqdm bar (cases done, running, queued in a batch queue, failed,
         and time left).
@@ -211,8 +214,8 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells)))
     out = output_folder(check_case_path(out, "out"), "out").resolve()
     with campaign_lock(out):
-        return _Campaign(specs, params, out, measure, workers, processes, executor, timeout,
-                         list(command if command is not None else sys.argv),
+        return _Campaign(specs, params, out, measure, workers, processes, executor,
+                         (timeout, cpu_limit), list(command if command is not None else sys.argv),
                          measure_failed).run(description, remeasure, progress)
 
 
@@ -221,12 +224,12 @@ class _Campaign:
 
     def __init__(self, specs: list[CaseSpec], params: dict[str, CaseParameters], out: Path,
                  measure: Measure, workers: int, processes: int, executor: Executor,
-                 timeout: float | None, command: list[str],
+                 limits: tuple[float | None, float | None], command: list[str],
                  measure_failed: Measure | None) -> None:
         self.specs, self.params, self.out = specs, params, out
         self.measure, self.measure_failed = measure, measure_failed
         self.workers, self.processes, self.executor = workers, processes, executor
-        self.timeout, self.command = timeout, command
+        (self.timeout, self.cpu_limit), self.command = limits, command
         self.table = read_results(out)
         self.summary = CampaignSummary()
         self.stop = threading.Event()
@@ -266,7 +269,7 @@ class _Campaign:
         row: dict[str, Any] = {"point": spec.point, "case": str(case)}
         try:
             run_case(case, self.processes, resume=True, timeout=self.timeout,
-                     executor=self.executor, progress=report, stop=self.stop)
+                     cpu_limit=self.cpu_limit, executor=self.executor, progress=report, stop=self.stop)
         except CaseFailed as exc:
             row |= {"status": "failed", "failure": exc.kind, "reason": exc.reason,
                     "log": str(exc.log) if exc.log else None}

@@ -70,6 +70,10 @@ class Execution(Protocol):
         """When Allrun began and ended (seconds since the epoch), once known."""
         ...
 
+    def cpu_seconds(self) -> float | None:
+        """CPU time that Allrun and its children have used so far, where it can be seen here."""
+        ...
+
 
 class Executor(Protocol):
     """Starts Allruns, and finds those that a killed driver left behind."""
@@ -142,6 +146,28 @@ class _LocalExecution:
         _stop_group(self.process.pid)
         self.process.wait()
         self.span = (self.started, time.time())
+
+    def cpu_seconds(self) -> float | None:
+        return _group_cpu_seconds(self.process.pid)
+
+
+def _group_cpu_seconds(group: int) -> float:
+    """CPU time of the live processes of a process group and of the children they reaped.
+
+    Each live member counts its own user and system time and that of its
+    reaped children (cutime, cstime): Allrun's shell holds blockMesh's once
+    it has ended, the solver its own while it runs.
+    """
+    ticks = 0
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            # The command name in parentheses may hold spaces: split after it.
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # ended while being read
+        if int(fields[2]) == group:  # pgrp
+            ticks += sum(int(f) for f in fields[11:15])  # utime stime cutime cstime
+    return ticks / os.sysconf("SC_CLK_TCK")
 
 
 class LocalExecutor:

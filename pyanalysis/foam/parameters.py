@@ -179,6 +179,10 @@ def _check_combinations(p: Mapping[str, Any]) -> None:
     if b is not None and rho0 is not None and b * rho0 >= 1:
         raise ParameterError("b", b, f"b < 1/rho0 = {1 / rho0:.6g}",
                              "the pressure T rho/(1 - b rho) diverges at b rho = 1")
+    form, scheme = p.get("equationForm"), p.get("timeScheme")
+    if form == "velocity" and scheme is not None and scheme not in ("Euler", "backward"):
+        raise ParameterError("timeScheme", scheme, "Euler | backward with equationForm velocity",
+                             "its face velocities keep a history of one or two old levels")
     periods, start = p.get("periods"), p.get("averageFrom")
     if periods is not None and start is not None and start >= periods:
         raise ParameterError("averageFrom", start, f"0 <= averageFrom < periods = {periods}")
@@ -206,7 +210,8 @@ def check_parameters(params: Mapping[str, Any]) -> dict[str, Any]:
     ------
     ParameterError
         For an unknown name, a value out of its range, or a combination that
-        the model does not allow (``b rho0 >= 1``, ``averageFrom >= periods``).
+        the model does not allow (``b rho0 >= 1``, ``averageFrom >= periods``,
+        ``timeScheme CrankNicolson`` with ``equationForm velocity``).
     """
     checked = {name: _check_entry(name, value) for name, value in params.items()}
     _check_combinations(checked)

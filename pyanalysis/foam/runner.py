@@ -212,7 +212,7 @@ def resume_case(case: str | Path, executor: Executor | None = None) -> None:
 
 def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
              resume: bool = False, timeout: float | None = None,
-             executor: Executor | None = None,
+             cpu_limit: float | None = None, executor: Executor | None = None,
              progress: Callable[[float], None] | None = None,
              stop: threading.Event | None = None, poll: float = 0.5) -> Run:
     """Run a case through its ``Allrun``.
@@ -233,6 +233,11 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
         logs exist.
     timeout : float, optional
         Seconds after which the run is stopped and counts as failed.
+    cpu_limit : float, optional
+        CPU seconds of the run's processes after which it is stopped and
+        counts as failed: a bound on the work done, which a busy machine
+        does not bring closer (where the executor can see the CPU time: a
+        local run, not a Slurm job).
     executor : Executor, optional
         Where the run goes; a :class:`~pyanalysis.foam.executors.LocalExecutor` by default.
     progress : callable, optional
@@ -267,6 +272,8 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
     executor.check(processes)
     if timeout is not None:
         timeout = check_positive("timeout", timeout)
+    if cpu_limit is not None:
+        cpu_limit = check_positive("cpu_limit", cpu_limit)
     run_dir = case / "test" if test else case
 
     execution = executor.adopt(case) if resume else None
@@ -286,7 +293,7 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
         if execution is None:
             execution = executor.start(case, allrun_command(processes, test), case / _STDERR,
                                        processes)
-        code = _follow(case, run_dir, execution, timeout, progress, stop, poll)
+        code = _follow(case, run_dir, execution, (timeout, cpu_limit), progress, stop, poll)
     except ExecutionFailed as exc:
         reached = latest_solver_time(run_dir / SOLVER_LOG)
         where = f", at solver time {reached:.6g}" if reached > 0 else ""
@@ -308,10 +315,13 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
     return Run(run_dir, wall)
 
 
-def _follow(case: Path, run_dir: Path, execution: Execution, timeout: float | None,
+def _follow(case: Path, run_dir: Path, execution: Execution,
+            limits: tuple[float | None, float | None],
             progress: Callable[[float], None] | None, stop: threading.Event | None,
             poll: float) -> int:
-    """Allrun's exit status, once ``execution`` has ended; cancel it on ``stop`` or at ``timeout``."""
+    """Allrun's exit status, once ``execution`` has ended; cancel it on ``stop`` or past
+    ``limits`` (wall seconds, CPU seconds)."""
+    timeout, cpu_limit = limits
     started = time.monotonic()
     while (code := execution.wait(poll)) is None:
         if stop is not None and stop.is_set():
@@ -320,6 +330,11 @@ def _follow(case: Path, run_dir: Path, execution: Execution, timeout: float | No
         if timeout is not None and time.monotonic() - started > timeout:
             execution.cancel()
             raise CaseFailed(case, None, f"stopped after {timeout:g} s without an end", "timeout")
+        cpu = execution.cpu_seconds() if cpu_limit is not None else None
+        if cpu is not None and cpu_limit is not None and cpu > cpu_limit:
+            execution.cancel()
+            raise CaseFailed(case, None, f"stopped after {cpu_limit:g} s of CPU without an end",
+                             "timeout")
         if progress is not None:
             progress(latest_solver_time(run_dir / SOLVER_LOG))
     return code

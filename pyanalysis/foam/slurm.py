@@ -451,6 +451,10 @@ class _SlurmJob:
         self._seen()
         return code
 
+    def cpu_seconds(self) -> None:
+        # The job's processes run under slurmd, out of this driver's sight.
+        return None
+
     def cancel(self) -> None:
         result = _run(["scancel", self.job_id])
         if result.returncode != 0 and "already completing or completed" not in result.stderr \

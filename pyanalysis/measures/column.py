@@ -5,7 +5,8 @@ x-uniform, the state that :func:`pyanalysis.theory.pde_base.periodic_state`
 resolves in 1D.  The three outputs compared are those of
 :meth:`pyanalysis.theory.pde_base.BaseState.summary`, over the run's last
 two periods, once the column repeats: the largest density ratio
-max(rho)/min(rho) of an instant, the largest Mach number max|U|/c(min rho),
+max(rho)/min(rho) of an instant, the largest density (the landing layer's),
+the largest Mach number max|U|/c(min rho),
 and the amplitude and phase (to sin t) of the drive-frequency tone of v_z at
 the box centre.
 """
@@ -31,6 +32,7 @@ class ColumnMeasures(TypedDict):
     """The column's outputs, named as the PDE's summary names them."""
 
     density_ratio: float
+    max_density: float
     mach: float
     probe_amplitude: float
     probe_phase: float
@@ -61,6 +63,7 @@ def measure_column(run_dir: str | Path) -> ColumnMeasures:
     last = extrema[extrema[:, 0] >= t_start]
     mach = mach_number(last[:, 2], last[:, 3], params.temperature, params.b)
     return ColumnMeasures(density_ratio=float(np.max(last[:, 4] / last[:, 3])),
+                          max_density=float(np.max(last[:, 4])),
                           mach=float(np.max(mach)),
                           probe_amplitude=tone.amplitude, probe_phase=tone.phase,
                           cells_z=params.nz)

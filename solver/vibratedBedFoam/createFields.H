@@ -67,8 +67,8 @@ volScalarField e
 );
 mesh.setFluxRequired(e.name());
 
-// The form of the velocity equation (the header says why velocity is the
-// default): pimple.dict() is fvSolution's PIMPLE, where numerics live.
+// The form of the velocity equation (the header compares the two):
+// pimple.dict() is fvSolution's PIMPLE, where numerics live.
 enum class equationForm { velocity, momentum };
 const Enum<equationForm> equationFormNames
 ({
@@ -79,7 +79,7 @@ const equationForm form = equationFormNames.getOrDefault
 (
     "equationForm",
     pimple.dict(),
-    equationForm::velocity
+    equationForm::momentum
 );
 Info<< "Equation form: " << equationFormNames[form] << nl << endl;
 

@@ -23,15 +23,38 @@ Description
     and lambda = drive - g while the bed rests on the plate (plateContact),
     else 0.  There is no energy equation: the granular temperature is fixed.
 
-    Formulation: pressure-based PIMPLE with the transonic pressure equation
-    of rhoPimpleFoam.  The scene is strongly compressible (shocks cross the
-    box twice a period, Mach numbers above 1, density ratios near 40): the
-    transonic form carries the face density by an upwind-biased convection
-    of P, which stays bounded there, and it allows acoustic Courant numbers
-    above 1.  The density is then advanced by continuity with the final mass
-    flux, so that the total mass is conserved to round-off, and P follows
-    from the closure.  The body force enters on the faces, balanced against
-    the pressure gradient, so that a resting stratified bed stays at rest.
+    Two forms of the velocity equation (equationForm in fvSolution's PIMPLE):
+
+    momentum (the default): d(rho U)/dt + div(rho U U) = ..., pressure-based
+    PIMPLE with the transonic pressure equation of rhoPimpleFoam.  The scene
+    is strongly compressible (shocks cross the box twice a period, Mach
+    numbers above 1, density ratios near 40): the transonic form carries the
+    face density by an upwind-biased convection of P, which stays bounded
+    there, and it allows acoustic Courant numbers above 1.  Its captured
+    shocks keep the momentum flux rho U U + P across them.
+
+    velocity: the equation per unit mass, as the paper writes it,
+
+        dU/dt + grad(|U|^2/2) - U x curl(U)
+            = (drive(t) - g - lambda) z - grad(e) + nu [lap(U) + chi grad(div(U))]
+
+    with e the closure's enthalpy (de = dP/rho).  In an x-uniform column it
+    is the conservation law dw/dt + d(w^2/2 + e)/dz = ..., so a shock thinner
+    than a cell keeps the model's jumps: a layer landing at Mach M is
+    compressed about exp(M^2/2)-fold, not M^2-fold.  An enthalpy equation
+    takes the place of the pressure equation, with a harmonic face density
+    in the mass flux, and the face velocities keep their own history (a
+    staggered velocity, as in the model's 1D scheme in pyanalysis).  Against
+    the resolved 1D state at 64 cells in z it has the centre probe's phase to
+    0.001 rad where the momentum form is 0.23 rad off (README).  Its
+    advection is explicit: it needs flow Courant numbers below 1 and is not
+    yet the default (README: what it does not yet do).
+
+    In both, the density is advanced by continuity with the final mass flux,
+    so that the total mass is conserved to round-off, and P follows from the
+    closure.  The body force enters on the faces, balanced against the
+    pressure (enthalpy) gradient, so that a resting stratified bed stays at
+    rest (in the velocity form exactly: the hydrostatic bed has de/dz = -g).
     The time step keeps both the flow and the acoustic Courant numbers below
     maxCo and maxAcousticCo.
 
@@ -42,6 +65,8 @@ Description
         U      | velocity, box frame                       | yes
         p      | granular pressure P(rho); file gives BCs  | yes
         phi    | mass flux through the faces               | yes
+        phiv   | volume flux (velocity form only)          | yes
+        e      | enthalpy of the closure (velocity form)   | no
         rhoU   | mass-flux density, for period averages    | no
     \endtable
 

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import math
+import os
+import signal
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +21,10 @@ from pyanalysis.extremes import (
     growth_ratio,
     run_extreme,
 )
+from pyanalysis.foam.case import make_case
+from pyanalysis.foam.executors import PID_FILE
+from pyanalysis.foam.fields import list_times
+from pyanalysis.foam.runner import run_case
 
 #: How each case ends on this solver (benchmarks/extremes.py tabulates the
 #: numbers).  T = 0.1 empties the top of the box (scale height T/g = 0.1 in a
@@ -41,6 +49,10 @@ EXPECTED = {
 }
 
 
+#: CPU limits above the default 120 s
+CPU_LIMITS = {"500 periods": 600}
+
+
 def _case(name: str) -> pytest.param:
     marks = [pytest.mark.slow] if name in SLOW_CASES else []
     return pytest.param(name, marks=marks, id=name.replace(" ", "_"))
@@ -48,7 +60,9 @@ def _case(name: str) -> pytest.param:
 
 @pytest.mark.parametrize("name", [_case(n) for n in EXTREME_CASES])
 def test_hard_case_ends_bounded_or_named(tmp_path: Path, name: str) -> None:
-    outcome = run_extreme(name, tmp_path, timeout=600 if name in SLOW_CASES else 120)
+    # A limit on the CPU time, not the clock: a run slowed by a busy machine
+    # is not a hang (10 times each case's measured CPU time, and at least 120 s).
+    outcome = run_extreme(name, tmp_path, cpu_limit=CPU_LIMITS.get(name, 120))
     assert outcome.kind == EXPECTED[name], outcome.detail
     if outcome.kind == "bounded":
         m = outcome.measures
@@ -63,7 +77,7 @@ def test_hard_case_ends_bounded_or_named(tmp_path: Path, name: str) -> None:
 def test_a_hang_is_stopped_at_the_timeout(tmp_path: Path) -> None:
     # The longest case (about a minute) cannot end within the timeout; a
     # 10-period case could, on a fast enough solver.
-    outcome = run_extreme("500 periods", tmp_path, timeout=1.0)
+    outcome = run_extreme("500 periods", tmp_path, cpu_limit=1.0)
     assert outcome.kind == "hang"
     assert outcome.wall_s < 30
 
@@ -81,3 +95,27 @@ def test_growth_ratio_and_classify_on_synthetic_records() -> None:
     assert classify(mass, np.full(10, -1e-3), 1.0, True)[0] == "unbounded"
     assert classify(mass, np.ones(10), 1.0, False)[0] == "unbounded"
     assert classify(mass, np.ones(10), 2.0, True)[0] == "unbounded"
+
+
+def test_a_run_slowed_by_a_busy_machine_is_not_a_hang(tmp_path: Path) -> None:
+    """The verdict counts the run's CPU time: held off the CPU for longer than its
+    limit (as a loaded machine would), a run that needs less still ends."""
+    case = make_case(tmp_path / "slowed", nx=16, nz=16, periods=2, averageFrom=1, writeEvery=1)
+    pid_file = case / PID_FILE
+    held = threading.Event()
+
+    def hold_off_the_cpu() -> None:
+        while not pid_file.is_file():
+            time.sleep(0.05)
+        group = int(pid_file.read_text())
+        os.killpg(group, signal.SIGSTOP)
+        time.sleep(6.0)
+        os.killpg(group, signal.SIGCONT)
+        held.set()
+
+    holder = threading.Thread(target=hold_off_the_cpu)
+    holder.start()
+    run = run_case(case, cpu_limit=5.0)
+    holder.join()
+    assert held.is_set() and run.wall_s > 6.0
+    assert (case / list_times(case)[-1] / "rho").is_file()

@@ -34,11 +34,11 @@ def observed_order(errors: list[float], ratio: float = 2.0) -> list[float]:
 
 # --- A bed at rest: Gamma = 0, hydrostatic profile --------------------------
 
-def run_rest(tmp_path: Path, b: float, nz: int) -> tuple[float, float]:
+def run_rest(tmp_path: Path, b: float, nz: int, form: str) -> tuple[float, float]:
     """Max |U| and max relative density error after two periods at rest."""
     nx = 4
-    case = make_case(tmp_path / f"rest_b{b}_nz{nz}", Gamma=0.0, b=b, nx=nx, nz=nz,
-                     periods=2, averageFrom=1, writeEvery=2)
+    case = make_case(tmp_path / f"rest_b{b}_nz{nz}_{form}", Gamma=0.0, b=b, nx=nx, nz=nz,
+                     periods=2, averageFrom=1, writeEvery=2, equationForm=form)
     rho = hydrostatic_density(cell_heights(nz), T=T, b=b, g=1.0, H=H, mean_density=1.0)
     write_internal_field(case, "rho", np.repeat(rho, nx))
     run_case(case)
@@ -49,12 +49,27 @@ def run_rest(tmp_path: Path, b: float, nz: int) -> tuple[float, float]:
 
 
 @pytest.mark.parametrize("b", [0.0, 0.5])
-def test_rest_state_keeps_the_hydrostatic_profile(tmp_path: Path, b: float) -> None:
-    coarse, fine = run_rest(tmp_path, b, 16), run_rest(tmp_path, b, 32)
+def test_rest_state_is_the_discrete_balance_of_the_velocity_form(tmp_path: Path,
+                                                                 b: float) -> None:
+    """The hydrostatic bed has de/dz = -g exactly, and the velocity form's balance
+    on a face is the same difference of e: sampled at the cell centres, the
+    analytic profile stays at rest to round-off."""
+    c = float(sound_speed(1.0, T, b))
+    for nz in (16, 32):
+        speed, density_error = run_rest(tmp_path, b, nz, "velocity")
+        assert speed < 1e-12 * c
+        assert density_error < 1e-10  # the fields are written to 12 digits
+
+
+@pytest.mark.parametrize("b", [0.0, 0.5])
+def test_rest_state_keeps_the_hydrostatic_profile_in_the_momentum_form(tmp_path: Path,
+                                                                       b: float) -> None:
+    coarse = run_rest(tmp_path, b, 16, "momentum")
+    fine = run_rest(tmp_path, b, 32, "momentum")
     c = float(sound_speed(1.0, T, b))
     for speed, density_error in (coarse, fine):
-        # The analytic profile differs from the discrete balance by O(dz^2):
-        # the bed adjusts with a spurious speed far below the sound speed.
+        # The analytic profile differs from the discrete balance of P by
+        # O(dz^2): the bed adjusts with a spurious speed far below the sound speed.
         assert speed < 1e-3 * c
         assert density_error < 3e-4
     # ... and the adjustment shrinks with the cells (about second order).

@@ -1,4 +1,4 @@
-"""The solver's slowest odd mode between slip walls against the PDE's Floquet exponent (slow).
+"""The solver against the PDE: the x-uniform column, and the slowest odd mode between slip walls.
 
 Between slip side walls the bouncing state is x-uniform, so the PDE analysis
 (:mod:`pyanalysis.theory.pde_stability`) gives the exact exponent of the mode
@@ -15,8 +15,12 @@ from pathlib import Path
 
 import pytest
 
+from pyanalysis.foam.case import make_case
+from pyanalysis.foam.runner import run_case
+from pyanalysis.measures.column import ColumnMeasures, measure_column
 from pyanalysis.solver_floquet import solver_floquet
-from pyanalysis.theory.pde_params import BedParameters
+from pyanalysis.theory.pde_base import periodic_state
+from pyanalysis.theory.pde_params import BedParameters, Grid
 from pyanalysis.theory.pde_stability import pde_stability
 
 GAMMA = 1.6
@@ -30,3 +34,33 @@ def test_slowest_odd_mode_approaches_the_pde_exponent(tmp_path: Path) -> None:
     solver = solver_floquet(tmp_path, {"Gamma": GAMMA, "sideWalls": "slip", "nx": 64,
                                        "nz": 64}, settle_periods=20, count=2, symmetry="odd")
     assert abs(solver.exponents[0] - pde) < 0.005
+
+
+def _column(path: Path, form: str) -> ColumnMeasures:
+    case = make_case(path, Gamma=1.2, sideWalls="cyclic", nx=4, nz=64, periods=20,
+                     averageFrom=18, writeEvery=10, equationForm=form)
+    run_case(case)
+    return measure_column(case)
+
+
+def test_the_column_at_64_cells_has_the_pde_state_in_the_velocity_form_only(
+        tmp_path: Path) -> None:
+    """The x-uniform column at 64 cells in z, both equation forms, against the
+    PDE's periodic state on 128 cells (within 0.001 of its limit in the probe's
+    amplitude and phase, 1% below it in the density ratio).
+
+    Measured (README): velocity form 22.42, 3.5056, -0.2941; momentum form
+    20.75, 3.4952, -0.0676; PDE 22.79, 3.5125, -0.2922 (resolved: 23.01,
+    3.512, -0.293).  The momentum form's captured shocks carry momentum
+    jumps: its phase is 0.22 rad off.
+    """
+    state = periodic_state(BedParameters(gamma=1.2), Grid(128, 800)).summary()
+    velocity = _column(tmp_path / "velocity", "velocity")
+    momentum = _column(tmp_path / "momentum", "momentum")
+
+    assert abs(velocity["probe_phase"] - state["probe_phase"]) < 0.02
+    assert velocity["probe_amplitude"] == pytest.approx(state["probe_amplitude"], rel=0.005)
+    assert velocity["density_ratio"] == pytest.approx(state["density_ratio"], rel=0.03)
+
+    assert abs(momentum["probe_phase"] - state["probe_phase"]) > 0.1
+    assert abs(momentum["density_ratio"] / state["density_ratio"] - 1) > 0.05
