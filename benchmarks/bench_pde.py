@@ -1,8 +1,8 @@
 """Cost of the PDE's own Floquet analysis: one exponent, and a map of 100 points.
 
 Physics: the x-uniform bouncing state of the full equations between slip side
-walls (pyanalysis.theory.pde_base) and the Floquet exponents of its horizontal
-modes (pyanalysis.theory.pde_floquet), for the paper's scene R = T = 10,
+walls (pyanalysis.pde.base) and the Floquet exponents of its horizontal
+modes (pyanalysis.pde.floquet), for the paper's scene R = T = 10,
 H = L = 10, b = chi = 0, units g = omega = 1.
 
 Run:  .venv/bin/python benchmarks/bench_pde.py [--quick]
@@ -29,10 +29,10 @@ import numpy as np
 from scipy.linalg import solve_banded
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.theory.pde_params import BedParameters, Grid
-from pyanalysis.theory.pde_scheme import _GAMMA_WEIGHT, _HALF_GAMMA, _START_WEIGHT, derivatives
-from pyanalysis.theory.pde_floquet import PeriodMap, _apply, _linear_jacobian, floquet_modes
-from pyanalysis.theory.pde_stability import pde_stability, settled_state, wavenumber
+from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.scheme import _GAMMA_WEIGHT, _HALF_GAMMA, _START_WEIGHT, derivatives
+from pyanalysis.pde.floquet import PeriodMap, _apply, _linear_jacobian, floquet_modes
+from pyanalysis.pde.stability import pde_stability, settled_state, wavenumber
 
 SCENE = BedParameters(gamma=1.2)
 

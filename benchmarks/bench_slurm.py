@@ -2,7 +2,7 @@
 
 The same campaign runs twice on this machine, side by side in one script:
 as local processes one at a time (``workers=1``), and through a one-node
-Slurm cluster of this machine (pyanalysis.foam.slurm_node) as one job per
+Slurm cluster of this machine (tests/foam/slurm_node.py) as one job per
 case, all queued at once, each asking for the whole node (``--exclusive``),
 so that one case runs at a time there too.
 
@@ -48,8 +48,11 @@ from pyanalysis import jsonout
 from pyanalysis.campaign import plan_cases, run_campaign
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.foam.slurm import SlurmExecutor, SlurmSettings
-from pyanalysis.foam.slurm_node import OneNodeSlurm, unavailable
 from pyanalysis.measures.sweep import measure_case
+
+# The test cluster is the tests' tool, not the package's.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "foam"))
+from slurm_node import OneNodeSlurm, unavailable  # noqa: E402
 
 logger = logging.getLogger(__name__)
 

@@ -2,7 +2,7 @@
 
 Physics: the paper's convection scene (Gamma = 1.2, R = T = 10, L = H = 10,
 no-slip walls, units g = omega = 1), with one parameter pushed to an extreme
-per case (see :data:`pyanalysis.extremes.EXTREME_CASES`): the drive Gamma,
+per case (see :data:`pyanalysis.experiments.extremes.EXTREME_CASES`): the drive Gamma,
 the Reynolds number R, the temperature T, the packing b rho0, a 4 x 4 mesh, a
 Courant limit of 10 and a 500-period run.  Each must end bounded (rho > 0,
 mass conserved to 1e-10, no secular growth) or as a named failure (the
@@ -25,7 +25,7 @@ from pathlib import Path
 
 from pyanalysis import jsonout
 from pyanalysis.campaign.provenance import provenance
-from pyanalysis.extremes import EXTREME_CASES, run_extremes
+from pyanalysis.experiments.extremes import EXTREME_CASES, run_extremes
 
 
 def _fmt(x: float | None, spec: str) -> str:

@@ -38,7 +38,7 @@ from pyanalysis.campaign import (
 )
 from pyanalysis.campaign.plan import parse_mesh, parse_value, parse_values
 from pyanalysis.measures.sweep import measure_case
-from pyanalysis.seeding import Seed
+from pyanalysis.analysis.seeding import Seed
 
 logger = logging.getLogger(__name__)
 

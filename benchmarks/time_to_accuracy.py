@@ -27,7 +27,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pyanalysis.study.plan import TIME_SERIES
+from pyanalysis.experiments.study.plan import TIME_SERIES
 
 #: The groups of the study that vary only the mesh or the step, per scheme.
 FAMILIES = {"backward (default)": ("mesh", TIME_SERIES["backward"]),

@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import quad
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.theory.continuum import (hydrostatic_density, pressure, shear_decay_rate,
+from pyanalysis.continuum import (hydrostatic_density, pressure, shear_decay_rate,
                                          sound_speed, standing_wave)
 
 

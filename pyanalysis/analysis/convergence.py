@@ -1,7 +1,7 @@
 """Discretisation error from a family of runs: Richardson extrapolation, observed order, Pareto front.
 
 Pure numpy: no files and no OpenFOAM, so every function is testable against
-analytic sequences.  :mod:`pyanalysis.study` measures runs and calls these.
+analytic sequences.  :mod:`pyanalysis.experiments.study` measures runs and calls these.
 """
 
 from __future__ import annotations

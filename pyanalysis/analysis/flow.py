@@ -1,7 +1,7 @@
 """Measures of a simulated vibrated bed, computed from plain arrays.
 
 Pure numpy/scipy: no files and no OpenFOAM, so every function is testable
-against analytic fields.  :mod:`pyanalysis.scenes` reads a run and calls
+against analytic fields.  :mod:`pyanalysis.experiments.scenes` reads a run and calls
 these.  Units are the paper's (g = omega = 1), so the drive's angular
 frequency is 1 unless a caller says otherwise.
 
@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
 from pyanalysis.errors import ParameterError, check_finite, check_integer, check_positive
-from pyanalysis.theory.continuum import sound_speed
+from pyanalysis.continuum import sound_speed
 
 __all__ = [
     "Tone",
@@ -355,7 +355,7 @@ def roll_wavenumber(rolls: int, L: float) -> float:
 
 
 def mach_number(speed: ArrayLike, rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
-    """Local Mach number |U|/c, c from :func:`pyanalysis.theory.continuum.sound_speed`.
+    """Local Mach number |U|/c, c from :func:`pyanalysis.continuum.sound_speed`.
 
     Parameters
     ----------

@@ -12,7 +12,7 @@ grows by its Floquet multiplier from one period to the next
 ``|mu|`` exactly, whatever the perturbation does within the period.  The
 exponent ``ln|mu|/(2 pi)`` per unit time is what
 :func:`pyanalysis.theory.floquet_exponent` (eq. 9) and
-:mod:`pyanalysis.theory.pde_floquet` (the model's own equations) compute.
+:mod:`pyanalysis.pde.floquet` (the model's own equations) compute.
 
 :func:`fit_growth` fits it over a window that the data choose: the longest
 run of whole periods after the start whose amplitudes lie on an exponential,

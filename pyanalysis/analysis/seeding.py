@@ -3,7 +3,7 @@
 Pure numpy: the shapes are functions of the cell centres; a campaign writes
 one into a made case (:func:`pyanalysis.foam.write_internal_field`).
 A seed lets a run measure whether that shape grows or decays
-(:mod:`pyanalysis.growth`) instead of waiting for round-off to pick a mode.
+(:mod:`pyanalysis.analysis.growth`) instead of waiting for round-off to pick a mode.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The simulated onset: :class:`pyanalysis.onset_search.OnsetSearch` driving campaigns.
+"""The simulated onset: :class:`pyanalysis.analysis.onset_search.OnsetSearch` driving campaigns.
 
 Each round's drive values run as a campaign in one folder (so the search
 resumes like a sweep); the growth exponent of each case is what the search
@@ -24,8 +24,8 @@ from pyanalysis.errors import ParameterError, check_integer
 from pyanalysis.foam.case import check_case_path
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.measures.sweep import measure_case
-from pyanalysis.onset_search import OnsetSearch, bifurcation_fit
-from pyanalysis.seeding import Seed
+from pyanalysis.analysis.onset_search import OnsetSearch, bifurcation_fit
+from pyanalysis.analysis.seeding import Seed
 
 __all__ = ["ONSET_FILE", "growth_exponent", "run_onset_search"]
 
@@ -54,7 +54,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
     Writes and returns the content of ``out/onset.json``: the estimate,
     every sample, the runs and cell-steps it cost, and the character of the
     bifurcation fitted to the A of the cases run
-    (:func:`pyanalysis.onset_search.bifurcation_fit`, given four or more).
+    (:func:`pyanalysis.analysis.onset_search.bifurcation_fit`, given four or more).
     ``remeasure`` measures cases run before again (see
     :func:`pyanalysis.campaign.run.run_campaign`).
 

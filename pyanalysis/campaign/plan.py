@@ -20,8 +20,8 @@ from typing import Any
 from pyanalysis.errors import ParameterError, check_integer, check_positive
 from pyanalysis.foam.case import template_parameters
 from pyanalysis.foam.parameters import CaseParameters
-from pyanalysis.presets import preset_parameters
-from pyanalysis.seeding import Seed
+from pyanalysis.foam.presets import preset_parameters
+from pyanalysis.analysis.seeding import Seed
 
 __all__ = [
     "MAX_CASES",
@@ -172,7 +172,7 @@ def case_settings(*, preset: str | None = None, periods: float | None = None,
     Parameters
     ----------
     preset : str, optional
-        A preset of :mod:`pyanalysis.presets`: the numerics for the box (its
+        A preset of :mod:`pyanalysis.foam.presets`: the numerics for the box (its
         L and H from ``settings``, else the template's).
     periods : float, optional
         The run length, with the write interval and the spin-up that follow

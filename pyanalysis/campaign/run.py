@@ -48,7 +48,7 @@ from pyanalysis.foam.fields import write_internal_field
 from pyanalysis.foam.parameters import CaseParameters
 from pyanalysis.foam.runner import CaseFailed, allrun_wall_time, reached_last_write, run_case
 from pyanalysis.jsonout import output_folder
-from pyanalysis.seeding import seed_values
+from pyanalysis.analysis.seeding import seed_values
 
 __all__ = ["Measure", "NOT_MEASURABLE", "CampaignSummary", "prepare_case", "run_campaign",
            "cancel_campaign"]

@@ -41,7 +41,7 @@ DEFAULT_SIDES = "noSlip"
 def _common(parser: argparse.ArgumentParser) -> None:
     """Options shared by sweep and onset: what each case is."""
     from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS
-    from pyanalysis.seeding import SEED_FIELDS, SEED_SHAPES
+    from pyanalysis.analysis.seeding import SEED_FIELDS, SEED_SHAPES
 
     parser.add_argument("--sides", default=None,
                         help="side walls, comma-separated: noSlip, slip, cyclic "
@@ -52,7 +52,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--periods", type=float, default=None,
                         help="run length in drive periods (default: the template's 60)")
     parser.add_argument("--preset", default=None,
-                        help="numerical preset of pyanalysis.presets (fast | balanced | accurate)")
+                        help="numerical preset of pyanalysis.foam.presets (fast | balanced | accurate)")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="set a caseParameters entry in every case (repeatable)")
     parser.add_argument("--seed-field", default="rho", choices=SEED_FIELDS,
@@ -117,8 +117,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _seed(args: argparse.Namespace) -> Any:
-    """The :class:`pyanalysis.seeding.Seed` the options ask for, or None."""
-    from pyanalysis.seeding import Seed
+    """The :class:`pyanalysis.analysis.seeding.Seed` the options ask for, or None."""
+    from pyanalysis.analysis.seeding import Seed
 
     if args.no_seed:
         return None

@@ -2,9 +2,9 @@
 
 The x-uniform bouncing state of the full equations between slip (or
 periodic) side walls and the Floquet exponents of its horizontal modes
-(:mod:`pyanalysis.theory.pde_stability`), the drive at which the largest
+(:mod:`pyanalysis.pde.stability`), the drive at which the largest
 changes sign, and maps of it over the drive and one more parameter
-(:mod:`pyanalysis.pde_maps`, figures by :mod:`pyanalysis.reports.pde`).
+(:mod:`pyanalysis.pde.maps`, figures by :mod:`pyanalysis.reports.pde`).
 :func:`add_subcommands` registers them in the ``theory`` group.
 """
 
@@ -101,7 +101,7 @@ def add_subcommands(sub: argparse._SubParsersAction, as_json: argparse.ArgumentP
 
 def _cmd_levels(args: argparse.Namespace) -> int:
     from pyanalysis import jsonout
-    from pyanalysis.pde_maps import theory_levels
+    from pyanalysis.pde.maps import theory_levels
     from pyanalysis.reports.pde import plot_levels
 
     try:
@@ -130,7 +130,7 @@ def _cmd_levels(args: argparse.Namespace) -> int:
 
 
 def _bed(args: argparse.Namespace, gamma: float = 1.0) -> Any:
-    from pyanalysis.theory.pde_params import BedParameters
+    from pyanalysis.pde.params import BedParameters
 
     return BedParameters(gamma=gamma, H=args.H, R=args.R, T=args.T, b=args.b, chi=args.chi)
 
@@ -143,9 +143,9 @@ def _mode_dict(e: Any) -> dict[str, Any]:
 
 
 def _cmd_pde(args: argparse.Namespace) -> int:
-    from pyanalysis.theory.pde_params import Grid
-    from pyanalysis.theory.pde_floquet import floquet_modes
-    from pyanalysis.theory.pde_stability import ModeExponent, pde_stability, settled_state
+    from pyanalysis.pde.params import Grid
+    from pyanalysis.pde.floquet import floquet_modes
+    from pyanalysis.pde.stability import ModeExponent, pde_stability, settled_state
 
     params = _bed(args, args.gamma)
     if (args.nz is None) != (args.steps is None):
@@ -187,7 +187,7 @@ def _cmd_pde(args: argparse.Namespace) -> int:
 
 
 def _cmd_onset(args: argparse.Namespace) -> int:
-    from pyanalysis.theory.pde_stability import pde_onset
+    from pyanalysis.pde.stability import pde_onset
 
     try:
         low, high = (float(v) for v in args.gamma_range.split(":"))
@@ -207,7 +207,7 @@ def _cmd_onset(args: argparse.Namespace) -> int:
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from pyanalysis.pde_maps import stability_map
+    from pyanalysis.pde.maps import stability_map
     from pyanalysis.reports.pde import plot_map
 
     table = stability_map(args.out, args.axis, _values("values", args.values),

@@ -1,7 +1,7 @@
 """Floquet multipliers of the 2D periodic state, with the solver as the one-period map.
 
 With no-slip side walls the bouncing state is not x-uniform (the walls drive
-a circulation), so :mod:`pyanalysis.theory.pde_floquet` does not apply.  Its
+a circulation), so :mod:`pyanalysis.pde.floquet` does not apply.  Its
 periodic state is the solver's own: a long run settles onto it.  The
 derivative of the solver's one-period map there is the matrix whose
 eigenvalues are the Floquet multipliers; its product with a vector is

@@ -1,7 +1,7 @@
 """Measure a finished run of a scene: what the paper's Fig. 2 shows, with numbers.
 
 The measures read what the function objects wrote and hand the arrays to the
-pure functions of :mod:`pyanalysis.flow`:
+pure functions of :mod:`pyanalysis.analysis.flow`:
 
 - the centre probe's v_z: dominant frequency, amplitude, phase to the drive;
 - the period-averaged mass flux ``rhoUMean``: stream function, circulation
@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pyanalysis.errors import check_choice
-from pyanalysis.flow import (
+from pyanalysis.analysis.flow import (
     Tone,
     circulation_amplitude,
     density_ratio,
@@ -63,7 +63,7 @@ class MeanFlow:
         Sign changes of psi across x at mid-height, plus one.
     residual : float
         The flux's divergent share that psi does not carry (see
-        :func:`pyanalysis.flow.solenoidal_residual`).
+        :func:`pyanalysis.analysis.flow.solenoidal_residual`).
     """
 
     psi: NDArray[np.float64]

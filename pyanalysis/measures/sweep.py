@@ -5,7 +5,7 @@ period-averaged mass flux's circulation amplitude A and rolls, the per-window
 history, Mach number, mass drift) are reused as they are; added here are the
 growth exponent of the seeded perturbation, fitted period by period to its
 density mode over the whole box (the ``modeProjection`` function object, over
-a window of periods that the data choose: :mod:`pyanalysis.growth`), the trend of
+a window of periods that the data choose: :mod:`pyanalysis.analysis.growth`), the trend of
 A over the write windows, the cost in cell-steps, and a VTU file of the
 period-averaged flow (meshio) for other tools.
 """
@@ -18,12 +18,12 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from pyanalysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
+from pyanalysis.analysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
 from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.fields import box_field, list_times, read_field
 from pyanalysis.foam.tables import read_mode_projection, read_total_mass
 from pyanalysis.measures.scene import MeanFlow, measure_scene
-from pyanalysis.seeding import Seed
+from pyanalysis.analysis.seeding import Seed
 
 __all__ = ["MEAN_FLOW_VTU", "Seeded", "growth_signal", "measure_case", "export_mean_flow"]
 
@@ -53,7 +53,7 @@ def growth_signal(run_dir: Path, seed: Seed | None,
     signal, t, amplitude
         A description of the signal, the times and the amplitude: of mode
         ``m`` for a ``mode`` seed, else of the modes odd about x = L/2
-        (:func:`pyanalysis.growth.mode_signal`).
+        (:func:`pyanalysis.analysis.growth.mode_signal`).
     """
     time, columns = read_mode_projection(run_dir)
     m = seed.m if seed is not None and seed.shape == "mode" else None

@@ -2,10 +2,10 @@
 
 Pure numpy, no I/O.  :func:`hydrostatic_state` is the resting bed in exact
 discrete balance; :func:`periodic_state` marches the scheme of
-:mod:`pyanalysis.theory.pde_scheme` from it (or from a given state, such as
+:mod:`pyanalysis.pde.scheme` from it (or from a given state, such as
 the periodic state of a nearby drive) until one period maps the state onto
 itself, optionally speeding that up with Newton steps on the one-period map
-(the k = 0 case of :mod:`pyanalysis.theory.pde_floquet`); :class:`BaseState`
+(the k = 0 case of :mod:`pyanalysis.pde.floquet`); :class:`BaseState`
 records that period for the linear analysis and reports what the solver
 reports too (density ratio, Mach number, the centre probe's tone).
 """
@@ -21,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pyanalysis.errors import ParameterError, check_integer, check_positive
-from pyanalysis.theory.pde_params import BedParameters, Grid
-from pyanalysis.theory.pde_scheme import _join, march
+from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.scheme import _join, march
 
 __all__ = ["NEWTON_AFTER", "BaseState", "hydrostatic_state", "periodic_state"]
 
@@ -186,7 +186,7 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
         the change per period below 1e-3 and its rate of decay predicts more
         than :data:`NEWTON_AFTER` periods to the tolerance (a step costs tens
         of periods' worth of linear products);
-        :func:`pyanalysis.theory.pde_floquet.newton_step`.
+        :func:`pyanalysis.pde.floquet.newton_step`.
     progress : callable, optional
         Called with the period and its relative change.
 

@@ -1,7 +1,7 @@
 """Linear stability of the x-uniform bouncing state: Floquet analysis of the full equations.
 
 Pure numpy/scipy, no I/O.  A perturbation of one horizontal wavenumber k of
-the state of :mod:`pyanalysis.theory.pde_base`,
+the state of :mod:`pyanalysis.pde.base`,
 
     rho = rho0(z, t) + rho1(z, t) cos kx,   w = w0 + w1 cos kx,   u = u1 sin kx,
 
@@ -41,8 +41,8 @@ from scipy.linalg.lapack import dgbtrf, dgbtrs
 from scipy.sparse.linalg import LinearOperator, eigs, gmres
 
 from pyanalysis.errors import ParameterError, check_in_range, check_integer
-from pyanalysis.theory.pde_base import BaseState
-from pyanalysis.theory.pde_scheme import (
+from pyanalysis.pde.base import BaseState
+from pyanalysis.pde.scheme import (
     _GAMMA_WEIGHT,
     _HALF_GAMMA,
     _START_WEIGHT,
@@ -259,7 +259,7 @@ def floquet_modes(base: BaseState, k: float, count: int = 4,
     Parameters
     ----------
     base : BaseState
-        From :func:`pyanalysis.theory.pde_base.periodic_state`.
+        From :func:`pyanalysis.pde.base.periodic_state`.
     k : float
         Horizontal wavenumber, ``k >= 0``.  At k = 0 the perturbations keep
         their mass: a change of mass moves the state to the periodic state of

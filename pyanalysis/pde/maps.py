@@ -1,8 +1,8 @@
 """Maps of the PDE's growth exponent over the drive and one more parameter.
 
 Each point of a map is a periodic x-uniform state
-(:func:`pyanalysis.theory.pde_base.periodic_state`) and the leading Floquet
-exponents of its horizontal modes (:func:`pyanalysis.theory.pde_stability.pde_stability`);
+(:func:`pyanalysis.pde.base.periodic_state`) and the leading Floquet
+exponents of its horizontal modes (:func:`pyanalysis.pde.stability.pde_stability`);
 the map's answer is where the largest of them is positive, and the drive
 Gamma_c(x) at which it first changes sign along each column.  Columns (one
 value of the second parameter, the drives in ascending order, each state
@@ -28,9 +28,9 @@ import numpy as np
 from pyanalysis import jsonout
 from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
 from pyanalysis.theory.floquet import floquet_peak
-from pyanalysis.theory.pde_params import BedParameters, Grid
-from pyanalysis.theory.pde_scheme import StageFailed
-from pyanalysis.theory.pde_stability import pde_stability, settled_state
+from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.scheme import StageFailed
+from pyanalysis.pde.stability import pde_stability, settled_state
 from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q
 
 __all__ = ["AXES", "column", "crossing", "stability_map", "largest_exponent", "exponent_grid",

@@ -3,7 +3,7 @@
 Pure: :class:`BedParameters` (the physics, in the paper's units g = omega =
 1, checked on construction) and :class:`Grid` (cells over the height, steps
 a period, and the grid that resolves the shocks of given parameters), used
-by :mod:`pyanalysis.theory.pde_scheme` and the modules built on it.
+by :mod:`pyanalysis.pde.scheme` and the modules built on it.
 """
 
 from __future__ import annotations

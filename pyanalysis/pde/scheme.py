@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from pyanalysis.errors import ParameterError, check_integer
-from pyanalysis.theory.pde_params import BedParameters, Grid
+from pyanalysis.pde.params import BedParameters, Grid
 
 __all__ = [
     "TRBDF2_GAMMA",

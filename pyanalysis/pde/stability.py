@@ -1,8 +1,8 @@
 """The model's own linear stability: growth exponents and onset of the x-uniform state.
 
-Pure numpy/scipy, no I/O.  Builds on :mod:`pyanalysis.theory.pde_base` (the
+Pure numpy/scipy, no I/O.  Builds on :mod:`pyanalysis.pde.base` (the
 periodic bouncing state of the full equations) and
-:mod:`pyanalysis.theory.pde_floquet` (its Floquet multipliers): the growth
+:mod:`pyanalysis.pde.floquet` (its Floquet multipliers): the growth
 exponent of each horizontal mode, its maximum over the modes that fit the
 box, and the drive Gamma_c at which that maximum changes sign.
 
@@ -22,9 +22,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
-from pyanalysis.theory.pde_base import BaseState, periodic_state
-from pyanalysis.theory.pde_params import BedParameters, Grid
-from pyanalysis.theory.pde_floquet import FloquetMode, floquet_modes, newton_step
+from pyanalysis.pde.base import BaseState, periodic_state
+from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.floquet import FloquetMode, floquet_modes, newton_step
 
 __all__ = [
     "SIDES",

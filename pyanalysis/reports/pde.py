@@ -42,7 +42,7 @@ def plot_map(table: dict[str, Any], path: str | Path) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.colors import TwoSlopeNorm
 
-    from pyanalysis.pde_maps import exponent_grid
+    from pyanalysis.pde.maps import exponent_grid
 
     path = Path(path)
     axis, values, gammas = table["axis"], table["values"], table["gammas"]
@@ -76,7 +76,7 @@ def plot_map(table: dict[str, Any], path: str | Path) -> Path:
 def plot_levels(rows: list[dict[str, Any]], path: str | Path) -> Path:
     """Exponent against Gamma per mode: averaged, eq. 9 Floquet and the PDE.
 
-    ``rows`` (from :func:`pyanalysis.pde_maps.theory_levels`) hold ``gamma``
+    ``rows`` (from :func:`pyanalysis.pde.maps.theory_levels`) hold ``gamma``
     and, per mode, ``averaged``, ``eq9`` and ``pde`` (None where undefined)."""
     import matplotlib
 

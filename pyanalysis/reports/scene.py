@@ -21,7 +21,7 @@ from pyanalysis.errors import ParameterError  # noqa: E402
 from pyanalysis.jsonout import output_folder  # noqa: E402
 from pyanalysis.jsonout import write as write_json  # noqa: E402
 from pyanalysis.measures.scene import SceneMeasures, measure_scene  # noqa: E402
-from pyanalysis.scenes import scene_dir  # noqa: E402
+from pyanalysis.experiments.scenes import scene_dir  # noqa: E402
 
 __all__ = ["FIGURES", "plot_probe", "plot_mean_flow", "write_report"]
 

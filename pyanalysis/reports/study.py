@@ -1,6 +1,6 @@
 """The study's table and figure: ``study.md``, ``study.json`` and ``pareto.png``.
 
-Every number comes from :func:`pyanalysis.study.analysis.analyse_study`.
+Every number comes from :func:`pyanalysis.experiments.study.analysis.analyse_study`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 
 from pyanalysis import jsonout  # noqa: E402
-from pyanalysis.study.analysis import OUTPUTS  # noqa: E402
+from pyanalysis.experiments.study.analysis import OUTPUTS  # noqa: E402
 
 __all__ = ["write_study"]
 
@@ -104,7 +104,7 @@ def write_study(out: str | Path, analysis: dict[str, Any], meta: dict[str, Any])
     out : path
         The study folder.
     analysis : dict
-        From :func:`pyanalysis.study.analysis.analyse_study`.
+        From :func:`pyanalysis.experiments.study.analysis.analyse_study`.
     meta : dict
         ``periods``, ``spin_up``, ``date``, ``machine`` and ``commit``, for the table's header.
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pyanalysis.convergence import (
+from pyanalysis.analysis.convergence import (
     observed_order,
     pareto_front,
     phase_difference,

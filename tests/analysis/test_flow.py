@@ -1,4 +1,4 @@
-"""pyanalysis.flow against analytic signals and fields."""
+"""pyanalysis.analysis.flow against analytic signals and fields."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.flow import (
+from pyanalysis.analysis.flow import (
     circulation_amplitude,
     density_ratio,
     dominant_tone,
@@ -19,7 +19,7 @@ from pyanalysis.flow import (
     stream_function,
     stream_function_from_faces,
 )
-from pyanalysis.theory.continuum import sound_speed
+from pyanalysis.continuum import sound_speed
 
 L, H = 10.0, 8.0
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
+from pyanalysis.analysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
 
 PERIOD = 2 * math.pi
 

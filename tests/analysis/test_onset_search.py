@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.onset_search import OnsetSearch, bifurcation_fit, find_onset
+from pyanalysis.analysis.onset_search import OnsetSearch, bifurcation_fit, find_onset
 
 GAMMA_C = 1.2345
 

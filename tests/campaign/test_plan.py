@@ -7,7 +7,7 @@ import pytest
 
 from pyanalysis.cli import main
 from pyanalysis.errors import ParameterError
-from pyanalysis.seeding import Seed, seed_values
+from pyanalysis.analysis.seeding import Seed, seed_values
 from pyanalysis.campaign.plan import case_name, parse_mesh, parse_values, plan_cases
 
 

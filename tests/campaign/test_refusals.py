@@ -23,9 +23,9 @@ from pyanalysis.campaign.plan import parse_values, run_length
 from pyanalysis.cli import main
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import check_parameters
-from pyanalysis.growth import fit_growth
+from pyanalysis.analysis.growth import fit_growth
 from pyanalysis.jsonout import write
-from pyanalysis.onset_search import OnsetSearch
+from pyanalysis.analysis.onset_search import OnsetSearch
 
 
 def refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str) -> str:

@@ -22,7 +22,7 @@ from pyanalysis.foam.environment import PROJECT_DIR
 from pyanalysis.foam.executors import PID_FILE
 from pyanalysis.measures.sweep import MEAN_FLOW_VTU, measure_case
 from pyanalysis.reports.sweep import write_report
-from pyanalysis.seeding import Seed
+from pyanalysis.analysis.seeding import Seed
 
 TINY = {"nx": 12, "nz": 12, "periods": 6, "averageFrom": 2, "writeEvery": 2}
 

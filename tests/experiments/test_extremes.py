@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pyanalysis.extremes import (
+from pyanalysis.experiments.extremes import (
     EXTREME_CASES,
     GROWTH_LIMIT,
     MASS_TOLERANCE,

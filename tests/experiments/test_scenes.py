@@ -12,7 +12,7 @@ import pytest
 from pyanalysis.cli import main
 from pyanalysis.foam import solver_available
 from pyanalysis.reports.scene import FIGURES, write_report
-from pyanalysis.scenes import SCENES, run_scene
+from pyanalysis.experiments.scenes import SCENES, run_scene
 
 needs_solver = pytest.mark.skipif(not solver_available(),
                                   reason="vibratedBedFoam is not built: run ./Allwmake")

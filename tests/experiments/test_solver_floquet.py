@@ -1,7 +1,7 @@
 """The solver's Floquet multipliers against its own seeded growth, two independent measures.
 
-Arnoldi on the one-period map (:mod:`pyanalysis.solver_floquet`) and the fit
-of a seeded run's decay (:mod:`pyanalysis.growth`) share only the solver: if
+Arnoldi on the one-period map (:mod:`pyanalysis.experiments.solver_floquet`) and the fit
+of a seeded run's decay (:mod:`pyanalysis.analysis.growth`) share only the solver: if
 either the linearisation, the symmetry restriction or the fit window were
 wrong, the two exponents would part.
 """
@@ -12,8 +12,8 @@ from pathlib import Path
 
 from pyanalysis.campaign import plan_cases, run_campaign
 from pyanalysis.measures.sweep import measure_case
-from pyanalysis.seeding import Seed
-from pyanalysis.solver_floquet import solver_floquet
+from pyanalysis.analysis.seeding import Seed
+from pyanalysis.experiments.solver_floquet import solver_floquet
 
 #: No-slip walls at Gamma = 2: at 16 x 16 the odd mode decays slowly
 #: (about -0.006 per unit time), a real multiplier just inside the unit circle.

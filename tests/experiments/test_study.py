@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from pyanalysis.reports.study import write_study
-from pyanalysis.study import analyse_study, run_study, study_plan
+from pyanalysis.experiments.study import analyse_study, run_study, study_plan
 
 META = {"periods": 3, "spin_up": 1, "date": "today", "machine": "test", "commit": "test"}
 

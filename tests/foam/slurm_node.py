@@ -125,7 +125,7 @@ class OneNodeSlurm:
         key.write_bytes(os.urandom(1024))
         key.chmod(0o400)
         self.conf.write_text(f"""\
-# A one-node cluster of this machine, written by pyanalysis.foam.slurm_node
+# A one-node cluster of this machine, written by tests/foam/slurm_node.py
 ClusterName=vibratedbed
 SlurmctldHost={self.node}(127.0.0.1)
 SlurmctldPort={_free_port()}

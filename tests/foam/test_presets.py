@@ -7,7 +7,7 @@ import pytest
 from pyanalysis.cli import main
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import check_parameters
-from pyanalysis.presets import PRESETS, preset_parameters
+from pyanalysis.foam.presets import PRESETS, preset_parameters
 
 
 @pytest.mark.parametrize("name", list(PRESETS))

@@ -1,6 +1,6 @@
 """Campaigns through a real Slurm: a one-node cluster of this machine, started for these tests.
 
-The cluster (:class:`pyanalysis.foam.slurm_node.OneNodeSlurm`) has this
+The cluster (:class:`slurm_node.OneNodeSlurm`, beside this file) has this
 machine's cores; the campaigns' jobs ask for the whole node
 (``--exclusive``, through the site file where the command line runs), so
 one solver runs at a time and the others wait in the queue.  Where the
@@ -37,7 +37,7 @@ from pyanalysis.foam.slurm import (
     SlurmSettings,
     parse_squeue,
 )
-from pyanalysis.foam.slurm_node import PARTITION, OneNodeSlurm, unavailable
+from slurm_node import PARTITION, OneNodeSlurm, unavailable
 from pyanalysis.measures.sweep import measure_case
 
 pytestmark = pytest.mark.slurm

@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
-from pyanalysis import pde_maps
-from pyanalysis.pde_maps import column
-from pyanalysis.theory.continuum import shear_decay_rate, standing_wave
-from pyanalysis.theory.pde_base import BaseState, hydrostatic_state, periodic_state
-from pyanalysis.theory.pde_params import BedParameters, Grid
-from pyanalysis.theory.pde_scheme import march
-from pyanalysis.theory.pde_floquet import PeriodMap, floquet_modes, linear_size
-from pyanalysis.theory.pde_stability import settled_state
+from pyanalysis.pde import maps as pde_maps
+from pyanalysis.pde.maps import column
+from pyanalysis.continuum import shear_decay_rate, standing_wave
+from pyanalysis.pde.base import BaseState, hydrostatic_state, periodic_state
+from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.scheme import march
+from pyanalysis.pde.floquet import PeriodMap, floquet_modes, linear_size
+from pyanalysis.pde.stability import settled_state
 
 
 def recorded_period(params: BedParameters, grid: Grid, y: np.ndarray) -> BaseState:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pyanalysis.flow import dominant_tone
+from pyanalysis.analysis.flow import dominant_tone
 from pyanalysis.foam import make_case, read_probes, run_case
 
 

@@ -1,6 +1,6 @@
 """The solver against closed forms: a resting bed, a sound wave, a shear wave.
 
-Each compares a short run with :mod:`pyanalysis.theory.continuum` and checks
+Each compares a short run with :mod:`pyanalysis.continuum` and checks
 that the error falls under refinement at the order of the scheme.
 """
 
@@ -15,7 +15,7 @@ from scipy.optimize import curve_fit
 
 from pyanalysis.foam import (box_field, list_times, make_case, read_field, read_probes,
                              run_case, write_internal_field)
-from pyanalysis.theory.continuum import (hydrostatic_density, shear_decay_rate, sound_speed,
+from pyanalysis.continuum import (hydrostatic_density, shear_decay_rate, sound_speed,
                                          standing_wave)
 
 from casetools import switch_off_gravity

@@ -1,9 +1,9 @@
 """The solver's slowest odd mode between slip walls against the PDE's Floquet exponent (slow).
 
 Between slip side walls the bouncing state is x-uniform, so the PDE analysis
-(:mod:`pyanalysis.theory.pde_stability`) gives the exact exponent of the mode
+(:mod:`pyanalysis.pde.stability`) gives the exact exponent of the mode
 cos(pi x/L).  The solver's own multipliers come from Arnoldi on its
-one-period map (:mod:`pyanalysis.solver_floquet`), restricted to perturbations
+one-period map (:mod:`pyanalysis.experiments.solver_floquet`), restricted to perturbations
 odd about x = L/2, the parity of that mode.  A seeded run is not used here:
 the solver's slowest mode is a slowly turning complex pair, and the seeded
 signal beats with it, so no window of it is one exponent (README).
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from pyanalysis.solver_floquet import solver_floquet
-from pyanalysis.theory.pde_params import BedParameters
-from pyanalysis.theory.pde_stability import pde_stability
+from pyanalysis.experiments.solver_floquet import solver_floquet
+from pyanalysis.pde.params import BedParameters
+from pyanalysis.pde.stability import pde_stability
 
 GAMMA = 1.6
 

@@ -124,7 +124,7 @@ def bouncing_outputs(tmp_path: Path, scheme: str, outer: int, steps: int) -> tup
     in ``steps`` steps a period (the Courant limits do not bind)."""
     from pyanalysis.foam import read_parameters
     from pyanalysis.measures.scene import measure_scene
-    from pyanalysis.scenes import scene_dir
+    from pyanalysis.experiments.scenes import scene_dir
 
     case = make_case(tmp_path / f"bouncing_{scheme}{outer}_{steps}",
                      **(read_parameters(scene_dir("bouncing")).entries() | dict(

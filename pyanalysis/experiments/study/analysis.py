@@ -1,6 +1,6 @@
 """Errors of the study's runs against the mesh limit, observed orders, Pareto fronts.
 
-Pure: the runs' records in, a dictionary out (:mod:`pyanalysis.convergence`
+Pure: the runs' records in, a dictionary out (:mod:`pyanalysis.analysis.convergence`
 does the arithmetic).
 """
 
@@ -10,9 +10,9 @@ import logging
 import math
 from typing import Any
 
-from pyanalysis.convergence import observed_order, pareto_front, phase_difference, relative_error, richardson
+from pyanalysis.analysis.convergence import observed_order, pareto_front, phase_difference, relative_error, richardson
 from pyanalysis.errors import ParameterError
-from pyanalysis.study.plan import TIME_SERIES
+from pyanalysis.experiments.study.plan import TIME_SERIES
 
 __all__ = ["OUTPUTS", "analyse_study"]
 

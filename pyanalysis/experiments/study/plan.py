@@ -1,6 +1,6 @@
 """The runs of the speed-accuracy study: one family per scene, differing only in numerics.
 
-See :func:`study_plan`; :mod:`pyanalysis.study` tells what the study measures.
+See :func:`study_plan`; :mod:`pyanalysis.experiments.study` tells what the study measures.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from pyanalysis.errors import ParameterError, check_choice, check_integer
-from pyanalysis.presets import PRESETS, preset_parameters
-from pyanalysis.scenes import SCENES
+from pyanalysis.foam.presets import PRESETS, preset_parameters
+from pyanalysis.experiments.scenes import SCENES
 
 __all__ = [
     "StudyRun",
@@ -105,7 +105,7 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
     middle : int
         The mesh on which the other choices are varied.
     presets : bool
-        Include a run of each preset of :mod:`pyanalysis.presets`.
+        Include a run of each preset of :mod:`pyanalysis.foam.presets`.
 
     Returns
     -------

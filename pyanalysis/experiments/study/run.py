@@ -21,8 +21,8 @@ from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.executors import Executor
 from pyanalysis.foam.tables import read_total_mass
 from pyanalysis.measures.scene import measure_scene
-from pyanalysis.scenes import scene_dir
-from pyanalysis.study.plan import StudyRun
+from pyanalysis.experiments.scenes import scene_dir
+from pyanalysis.experiments.study.plan import StudyRun
 
 __all__ = ["measure_run", "run_study"]
 
@@ -68,7 +68,7 @@ def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
         The study folder; each run is ``out/<scene>/<run name>``, each
         scene's folder a campaign folder, so an interrupted study resumes.
     plan : list of StudyRun
-        From :func:`pyanalysis.study.plan.study_plan`.
+        From :func:`pyanalysis.experiments.study.plan.study_plan`.
     periods, spin_up : float
         Run length and the spin-up before the measured window, in periods;
         the window is at least two periods (for the probe's tone).
