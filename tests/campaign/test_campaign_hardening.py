@@ -29,6 +29,8 @@ from pyanalysis.foam.environment import PROJECT_DIR
 from pyanalysis.foam.logs import INTERRUPTED, SOLVER_LOG, solver_times
 from pyanalysis.measures.sweep import measure_case
 
+pytestmark = pytest.mark.solver
+
 TINY = {"nx": 8, "nz": 8, "periods": 4, "averageFrom": 1, "writeEvery": 1}
 
 

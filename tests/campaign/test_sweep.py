@@ -15,14 +15,16 @@ import meshio
 import numpy as np
 import pytest
 
+from pyanalysis.analysis.seeding import Seed
 from pyanalysis.campaign import CaseSpec, plan_cases, read_results, run_campaign
 from pyanalysis.foam import list_times, read_total_mass
-from pyanalysis.foam.tables import read_mode_projection
 from pyanalysis.foam.environment import PROJECT_DIR
 from pyanalysis.foam.executors import PID_FILE
+from pyanalysis.foam.tables import read_mode_projection
 from pyanalysis.measures.sweep import MEAN_FLOW_VTU, measure_case
 from pyanalysis.reports.sweep import write_report
-from pyanalysis.analysis.seeding import Seed
+
+pytestmark = pytest.mark.solver
 
 TINY = {"nx": 12, "nz": 12, "periods": 6, "averageFrom": 2, "writeEvery": 2}
 

@@ -18,6 +18,8 @@ from pyanalysis.experiments.extremes import (
     run_extreme,
 )
 
+pytestmark = pytest.mark.solver
+
 #: How each case ends on this solver (benchmarks/extremes.py tabulates the
 #: numbers).  T = 0.1 empties the top of the box (scale height T/g = 0.1 in a
 #: box 10 high) until a cell's rho goes negative.  b rho0 up to 0.99 stays

@@ -10,12 +10,8 @@ from typing import Any
 import pytest
 
 from pyanalysis.cli import main
-from pyanalysis.foam import solver_available
-from pyanalysis.reports.scene import FIGURES, write_report
 from pyanalysis.experiments.scenes import SCENES, run_scene
-
-needs_solver = pytest.mark.skipif(not solver_available(),
-                                  reason="vibratedBedFoam is not built: run ./Allwmake")
+from pyanalysis.reports.scene import FIGURES, write_report
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -40,7 +36,6 @@ def test_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[st
 
 
 @pytest.mark.solver
-@needs_solver
 def test_report_writes_every_figure(test_report: tuple[Path, dict[str, Any]]) -> None:
     out, summary = test_report
     for name in SCENES:
@@ -50,7 +45,6 @@ def test_report_writes_every_figure(test_report: tuple[Path, dict[str, Any]]) ->
 
 
 @pytest.mark.solver
-@needs_solver
 @pytest.mark.parametrize("name, gamma", [("bouncing", 0.9), ("convection", 1.2)])
 def test_summary_of_a_test_run(test_report: tuple[Path, dict[str, Any]], name: str,
                                gamma: float) -> None:

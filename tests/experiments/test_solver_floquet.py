@@ -10,10 +10,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pyanalysis.campaign import plan_cases, run_campaign
-from pyanalysis.measures.sweep import measure_case
+import pytest
+
 from pyanalysis.analysis.seeding import Seed
+from pyanalysis.campaign import plan_cases, run_campaign
 from pyanalysis.experiments.solver_floquet import solver_floquet
+from pyanalysis.measures.sweep import measure_case
+
+pytestmark = pytest.mark.solver
 
 #: No-slip walls at Gamma = 2: at 16 x 16 the odd mode decays slowly
 #: (about -0.006 per unit time), a real multiplier just inside the unit circle.

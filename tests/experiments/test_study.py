@@ -6,8 +6,12 @@ import json
 import math
 from pathlib import Path
 
-from pyanalysis.reports.study import write_study
+import pytest
+
 from pyanalysis.experiments.study import analyse_study, run_study, study_plan
+from pyanalysis.reports.study import write_study
+
+pytestmark = pytest.mark.solver
 
 META = {"periods": 3, "spin_up": 1, "date": "today", "machine": "test", "commit": "test"}
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from slurm_node import PARTITION, OneNodeSlurm, unavailable
 
 from pyanalysis.campaign import plan_cases, read_results, run_campaign
 from pyanalysis.campaign.plan import CaseSpec
@@ -37,10 +38,9 @@ from pyanalysis.foam.slurm import (
     SlurmSettings,
     parse_squeue,
 )
-from slurm_node import PARTITION, OneNodeSlurm, unavailable
 from pyanalysis.measures.sweep import measure_case
 
-pytestmark = pytest.mark.slurm
+pytestmark = [pytest.mark.solver, pytest.mark.slurm]
 
 TINY = {"nx": 16, "nz": 16, "periods": 4, "averageFrom": 1, "writeEvery": 1}
 # A quick look at the queue, so that the tests do not wait on the poll; one job at a time
