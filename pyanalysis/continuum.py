@@ -1,4 +1,8 @@
-"""Closed forms of the continuum equations that verify the solver.
+"""The model's pressure closure, and closed forms of its equations that verify the solver.
+
+:class:`Closure` is the one home of ``P = T rho/(1 - b rho)`` and of what
+follows from it (its slope, the sound speed, the enthalpy); the linear PDE
+analysis (:mod:`pyanalysis.pde`) and the measures use it from here.
 
 Three exact solutions of the model of SPEC section 2 (mass, momentum and
 ``P = T rho/(1 - b rho)``) that a discretisation must reproduce:
@@ -24,6 +28,7 @@ from scipy.optimize import brentq
 from pyanalysis.errors import ParameterError, check_finite, check_positive
 
 __all__ = [
+    "Closure",
     "pressure",
     "sound_speed",
     "hydrostatic_density",
@@ -43,11 +48,56 @@ def _check_closure(T: float, b: float) -> tuple[float, float]:
     return T, b
 
 
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Closure:
+    """The pressure closure ``P = T rho/(1 - b rho)``, its parameters checked once.
+
+    The methods take densities inside ``0 < rho < 1/b`` and do not check
+    them: they are the inner loops of the PDE analysis.
+
+    Attributes
+    ----------
+    T : float
+        Granular temperature, ``T > 0``.
+    b : float
+        Excluded volume, ``b >= 0``.
+    """
+
+    T: float
+    b: float = 0.0
+
+    def __post_init__(self) -> None:
+        T, b = _check_closure(self.T, self.b)
+        object.__setattr__(self, "T", T)
+        object.__setattr__(self, "b", b)
+
+    def pressure(self, rho: Array) -> Array:
+        """``P = T rho/(1 - b rho)``."""
+        return self.T * rho / (1.0 - self.b * rho)
+
+    def pressure_slope(self, rho: Array) -> Array:
+        """``dP/drho = T/(1 - b rho)^2``, the squared sound speed."""
+        return self.T / (1.0 - self.b * rho) ** 2
+
+    def sound_speed(self, rho: Array) -> Array:
+        """``sqrt(dP/drho) = sqrt(T)/(1 - b rho)``."""
+        return math.sqrt(self.T) / (1 - self.b * rho)
+
+    def enthalpy(self, rho: Array) -> Array:
+        """The potential of the pressure force, ``(1/rho) grad P = grad enthalpy(rho)``.
+
+        ``T [ln(rho/(1 - b rho)) + 1/(1 - b rho)]``, whose slope is ``P'(rho)/rho``.
+        """
+        free = 1.0 - self.b * rho
+        return self.T * (np.log(rho / free) + 1.0 / free)
+
+
 def pressure(rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
-    """The closure ``P = T rho/(1 - b rho)``."""
-    T, b = _check_closure(T, b)
-    rho = np.asarray(rho, dtype=float)
-    return T * rho / (1.0 - b * rho)
+    """The closure ``P = T rho/(1 - b rho)`` (:class:`Closure`), ``T`` and ``b`` checked."""
+    return Closure(T, b).pressure(np.asarray(rho, dtype=float))
 
 
 def sound_speed(rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]:
@@ -59,13 +109,13 @@ def sound_speed(rho: ArrayLike, T: float, b: float = 0.0) -> NDArray[np.float64]
         If ``T <= 0``, ``b < 0``, or ``rho <= 0`` or ``b rho >= 1`` anywhere
         (the pressure diverges there).
     """
-    T, b = _check_closure(T, b)
+    closure = Closure(T, b)
     r = np.asarray(rho, dtype=float)
-    packing = b * r
+    packing = closure.b * r
     if np.any(packing >= 1) or np.any(r <= 0):
         raise ParameterError("rho", float(np.max(r)) if np.any(packing >= 1) else float(np.min(r)),
                              f"0 < rho < 1/b = {1 / b:.6g}" if b > 0 else "rho > 0")
-    return math.sqrt(T) / (1 - packing)
+    return closure.sound_speed(r)
 
 
 def hydrostatic_density(z: ArrayLike, *, T: float, b: float, g: float, H: float,
@@ -101,7 +151,8 @@ def hydrostatic_density(z: ArrayLike, *, T: float, b: float, g: float, H: float,
     fixes the mass; each ``rho(z)`` is the root of the left side, which
     increases monotonically on ``0 < rho < 1/b``.
     """
-    T, b = _check_closure(T, b)
+    closure = Closure(T, b)
+    T, b = closure.T, closure.b
     H = check_positive("H", H)
     g = check_positive("g", g)
     mean = check_positive("mean_density", mean_density)
@@ -114,7 +165,7 @@ def hydrostatic_density(z: ArrayLike, *, T: float, b: float, g: float, H: float,
         return mean * (H / scale) / (1 - math.exp(-H / scale)) * np.exp(-z / scale)
 
     def potential(rho: float) -> float:
-        return T * (math.log(rho / (1 - b * rho)) + 1 / (1 - b * rho))
+        return float(closure.enthalpy(np.array(rho)))
 
     def profile(C: float, heights: NDArray[np.float64]) -> NDArray[np.float64]:
         top = 1 / b

@@ -53,11 +53,11 @@ def hydrostatic_state(params: BedParameters, nz: int) -> Array:
         rho[0] = rho_bottom
         for j in range(1, nz):
             # e(rho_j) = e(rho_{j-1}) - g h, and e rises with rho
-            target = params.enthalpy(np.array(rho[j - 1]))[()] - params.g * h
+            target = params.closure.enthalpy(np.array(rho[j - 1]))[()] - params.g * h
             lo, hi = 0.0, rho[j - 1]
             for _ in range(80):
                 mid = 0.5 * (lo + hi)
-                if params.enthalpy(np.array(mid))[()] > target:
+                if params.closure.enthalpy(np.array(mid))[()] > target:
                     hi = mid
                 else:
                     lo = mid
@@ -140,9 +140,9 @@ class BaseState:
         sin t; the periodicity and the periods.
         """
         rho, w = self.density[:-1], self.velocity[:-1]
-        c_min = np.sqrt(self.params.pressure_slope(rho.min(axis=1)))
+        c_min = np.sqrt(self.params.closure.pressure_slope(rho.min(axis=1)))
         rho_face = 0.5 * (rho[:, :-1] + rho[:, 1:])
-        local = np.abs(w[:, 1:-1]) / np.sqrt(self.params.pressure_slope(rho_face))
+        local = np.abs(w[:, 1:-1]) / np.sqrt(self.params.closure.pressure_slope(rho_face))
         mid = w[:, self.grid.nz // 2] if self.grid.nz % 2 == 0 else \
             0.5 * (w[:, self.grid.nz // 2] + w[:, self.grid.nz // 2 + 1])
         t = self.times[:-1]

@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
+from pyanalysis.continuum import Closure
 from pyanalysis.errors import check_in_range, check_integer, check_positive
 
 __all__ = ["BedParameters", "Grid"]
@@ -71,23 +73,10 @@ class BedParameters:
         """Kinematic viscosity 1/R."""
         return 1.0 / self.R
 
-    def pressure(self, rho: Array) -> Array:
-        """The closure P = T rho/(1 - b rho)."""
-        return self.T * rho / (1.0 - self.b * rho)
-
-    def pressure_slope(self, rho: Array) -> Array:
-        """dP/drho = T/(1 - b rho)^2, the squared sound speed."""
-        return self.T / (1.0 - self.b * rho) ** 2
-
-    def enthalpy(self, rho: Array) -> Array:
-        """The potential of the pressure force, (1/rho) grad P = grad enthalpy(rho):
-        T [ln(rho/(1 - b rho)) + 1/(1 - b rho)], whose slope is P'(rho)/rho."""
-        free = 1.0 - self.b * rho
-        return self.T * (np.log(rho / free) + 1.0 / free)
-
-    def pressure_curvature(self, rho: Array) -> Array:
-        """d2P/drho2 = 2 b T/(1 - b rho)^3."""
-        return 2.0 * self.b * self.T / (1.0 - self.b * rho) ** 3
+    @cached_property
+    def closure(self) -> Closure:
+        """The pressure closure of ``T`` and ``b`` (:class:`pyanalysis.continuum.Closure`)."""
+        return Closure(self.T, self.b)
 
 
 @dataclass(frozen=True)
@@ -130,7 +119,7 @@ class Grid:
         step to 6e-4 of their value (README).
         """
         fineness = check_positive("fineness", fineness)
-        c = math.sqrt(float(params.pressure_slope(np.array(params.rho_mean))))
+        c = math.sqrt(float(params.closure.pressure_slope(np.array(params.rho_mean))))
         h = 0.4 * params.nu * (1.0 + params.chi) / c / fineness
         nz = 16 * math.ceil(params.H / h / 16 - 1e-9)
         steps = 16 * math.ceil(max(400 * fineness, math.pi * c * nz / params.H) / 16 - 1e-9)

@@ -115,7 +115,7 @@ def right_hand_side(y: Array, t: float, params: BedParameters, h: float) -> Arra
     rho, w = _split(y, nz)
     flux = np.zeros(nz + 1)
     flux[1:-1] = _carried_density(rho[:-1], rho[1:])[0] * w[1:-1]
-    enthalpy = params.enthalpy(rho)
+    enthalpy = params.closure.enthalpy(rho)
     wi = w[1:-1]
     dw = (-(w[2:] ** 2 - w[:-2] ** 2) / (4.0 * h)
           + params.g * (params.gamma * math.sin(t) - 1.0)
@@ -162,7 +162,7 @@ def derivatives(y: Array, params: BedParameters, h: float) -> Derivatives:
     """
     nz = (y.shape[-1] + 1) // 2
     rho, w = _split(y, nz)
-    c2 = params.pressure_slope(rho)
+    c2 = params.closure.pressure_slope(rho)
 
     def padded(values: Array, below: bool) -> Array:
         """Cell entries that reach the cell below (above): none for the first (last)."""
@@ -245,7 +245,7 @@ def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float
     """
     factors = _factorise(y, params, h, scale)
     previous = math.inf
-    for iteration in range(_NEWTON_ITERATIONS):
+    for _ in range(_NEWTON_ITERATIONS):
         residual = y - scale * right_hand_side(y, t, params, h) - rhs
         correction, _ = dgbtrs(*factors[:1], 2, 2, residual, factors[1])
         size = np.max(np.abs(correction))
