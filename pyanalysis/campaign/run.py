@@ -30,6 +30,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from pyanalysis.analysis.seeding import seed_values
 from pyanalysis.campaign.lock import campaign_lock
 from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, CaseSpec, check_size
 from pyanalysis.campaign.results import (
@@ -48,7 +49,6 @@ from pyanalysis.foam.fields import write_internal_field
 from pyanalysis.foam.parameters import CaseParameters
 from pyanalysis.foam.runner import CaseFailed, allrun_wall_time, reached_last_write, run_case
 from pyanalysis.jsonout import output_folder
-from pyanalysis.analysis.seeding import seed_values
 
 __all__ = ["Measure", "NOT_MEASURABLE", "CampaignSummary", "prepare_case", "run_campaign",
            "cancel_campaign"]
@@ -200,7 +200,6 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     the other cases go on.  SIGINT and SIGTERM stop the running cases'
     processes, write the table and return with ``interrupted`` set.
     """
-    require_solver()
     processes = check_integer("processes", processes, 1)
     executor = executor or LocalExecutor()
     executor.check(processes)
@@ -210,6 +209,8 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     workers = check_integer("workers", workers, 1)
     params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells)))
     out = output_folder(check_case_path(out, "out"), "out").resolve()
+    # After every check of the input: a bad request is named as such, built or not.
+    require_solver()
     with campaign_lock(out):
         return _Campaign(specs, params, out, measure, workers, processes, executor, timeout,
                          list(command if command is not None else sys.argv),
