@@ -29,9 +29,9 @@ import numpy as np
 from scipy.linalg import solve_banded
 
 from pyanalysis.errors import ParameterError
+from pyanalysis.pde.floquet import PeriodMap, _apply, _linear_jacobian, floquet_modes
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.scheme import _GAMMA_WEIGHT, _HALF_GAMMA, _START_WEIGHT, derivatives
-from pyanalysis.pde.floquet import PeriodMap, _apply, _linear_jacobian, floquet_modes
 from pyanalysis.pde.stability import pde_stability, settled_state, wavenumber
 
 SCENE = BedParameters(gamma=1.2)

@@ -52,7 +52,7 @@ from pyanalysis.measures.sweep import measure_case
 
 # The test cluster is the tests' tool, not the package's.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "foam"))
-from slurm_node import OneNodeSlurm, unavailable  # noqa: E402
+from slurm_node import OneNodeSlurm, unavailable
 
 logger = logging.getLogger(__name__)
 

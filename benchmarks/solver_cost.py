@@ -47,9 +47,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pyanalysis.campaign.provenance import provenance
 from pyanalysis.foam import make_case
 from pyanalysis.foam.environment import PROJECT_DIR, environ_with_foam, require_solver
-from pyanalysis.campaign.provenance import provenance
 
 HEADER = "FoamFile { version 2.0; format ascii; class %s; object %s; }\n"
 SOLVERS = ("icoFoam", "rhoPimpleFoam subsonic", "rhoPimpleFoam transonic",

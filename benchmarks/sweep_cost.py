@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 
 from pyanalysis import jsonout
+from pyanalysis.analysis.seeding import Seed
 from pyanalysis.campaign import (
     case_settings,
     plan_cases,
@@ -38,7 +39,6 @@ from pyanalysis.campaign import (
 )
 from pyanalysis.campaign.plan import parse_mesh, parse_value, parse_values
 from pyanalysis.measures.sweep import measure_case
-from pyanalysis.analysis.seeding import Seed
 
 logger = logging.getLogger(__name__)
 

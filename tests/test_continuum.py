@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
+from pyanalysis.continuum import hydrostatic_density, pressure, shear_decay_rate, sound_speed, standing_wave
 from pyanalysis.errors import ParameterError
-from pyanalysis.continuum import (hydrostatic_density, pressure, shear_decay_rate,
-                                         sound_speed, standing_wave)
 
 
 def test_hydrostatic_ideal_gas_is_the_barometric_law() -> None:

@@ -22,8 +22,8 @@ import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
-from pyanalysis.errors import ParameterError, check_finite, check_integer, check_positive
 from pyanalysis.continuum import sound_speed
+from pyanalysis.errors import ParameterError, check_finite, check_integer, check_positive
 
 __all__ = [
     "Tone",

@@ -17,6 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from pyanalysis import jsonout
+from pyanalysis.analysis.onset_search import OnsetSearch, bifurcation_fit
+from pyanalysis.analysis.seeding import Seed
 from pyanalysis.campaign.lock import campaign_lock
 from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, plan_cases
 from pyanalysis.campaign.run import run_campaign
@@ -24,8 +26,6 @@ from pyanalysis.errors import ParameterError, check_integer
 from pyanalysis.foam.case import check_case_path
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.measures.sweep import measure_case
-from pyanalysis.analysis.onset_search import OnsetSearch, bifurcation_fit
-from pyanalysis.analysis.seeding import Seed
 
 __all__ = ["ONSET_FILE", "growth_exponent", "run_onset_search"]
 

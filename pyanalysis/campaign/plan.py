@@ -17,11 +17,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from pyanalysis.analysis.seeding import Seed
 from pyanalysis.errors import ParameterError, check_integer, check_positive
 from pyanalysis.foam.case import template_parameters
 from pyanalysis.foam.parameters import CaseParameters
 from pyanalysis.foam.presets import preset_parameters
-from pyanalysis.analysis.seeding import Seed
 
 __all__ = [
     "MAX_CASES",

@@ -91,7 +91,6 @@ def executor_from(args: argparse.Namespace) -> Any:
 def cancel_folders(folders: Iterable[Path], executor: Any) -> int:
     """``--cancel``: stop what killed drivers left in these campaign folders; exit status 0."""
     from pyanalysis.campaign.run import cancel_campaign
-
     from pyanalysis.foam.slurm import JOB_FILE
 
     for out in folders:

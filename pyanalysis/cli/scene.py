@@ -26,8 +26,8 @@ logger = logging.getLogger(__name__)
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Register the ``scene`` command group and its subcommands."""
-    from pyanalysis.foam.presets import PRESETS
     from pyanalysis.experiments.scenes import SCENES
+    from pyanalysis.foam.presets import PRESETS
 
     scene = subparsers.add_parser(
         "scene", help="the paper's Fig. 2 scenes: run them, report on them",
@@ -73,8 +73,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from pyanalysis.reports.scene import write_report
     from pyanalysis.experiments.scenes import SCENES
+    from pyanalysis.reports.scene import write_report
 
     if args.test and args.preset:
         raise ParameterError("--preset", args.preset, "either --test or --preset, not both")

@@ -51,8 +51,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from pyanalysis.campaign.provenance import provenance
-    from pyanalysis.reports.study import write_study
     from pyanalysis.experiments.study import analyse_study, mesh_series, run_study, study_plan
+    from pyanalysis.reports.study import write_study
 
     executor = executor_from(args)
     if args.cancel:

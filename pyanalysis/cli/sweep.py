@@ -40,8 +40,8 @@ DEFAULT_SIDES = "noSlip"
 
 def _common(parser: argparse.ArgumentParser) -> None:
     """Options shared by sweep and onset: what each case is."""
-    from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS
     from pyanalysis.analysis.seeding import SEED_FIELDS, SEED_SHAPES
+    from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS
 
     parser.add_argument("--sides", default=None,
                         help="side walls, comma-separated: noSlip, slip, cyclic "

@@ -143,8 +143,8 @@ def _mode_dict(e: Any) -> dict[str, Any]:
 
 
 def _cmd_pde(args: argparse.Namespace) -> int:
-    from pyanalysis.pde.params import Grid
     from pyanalysis.pde.floquet import floquet_modes
+    from pyanalysis.pde.params import Grid
     from pyanalysis.pde.stability import ModeExponent, pde_stability, settled_state
 
     params = _bed(args, args.gamma)

@@ -19,8 +19,8 @@ from tqdm import tqdm
 from pyanalysis.errors import check_choice
 from pyanalysis.foam.case import make_case, read_parameters
 from pyanalysis.foam.environment import PROJECT_DIR
-from pyanalysis.foam.runner import Run, clean_case, run_case
 from pyanalysis.foam.presets import preset_parameters
+from pyanalysis.foam.runner import Run, clean_case, run_case
 
 __all__ = ["SCENES", "TEST_PERIODS", "scene_dir", "run_scene", "run_preset_scene"]
 

@@ -23,7 +23,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pyanalysis.errors import check_choice
 from pyanalysis.analysis.flow import (
     Tone,
     circulation_amplitude,
@@ -36,6 +35,7 @@ from pyanalysis.analysis.flow import (
     stream_function,
     stream_function_from_faces,
 )
+from pyanalysis.errors import check_choice
 from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.fields import box_field, list_times, read_field
 from pyanalysis.foam.logs import solver_times

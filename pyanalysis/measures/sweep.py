@@ -19,11 +19,11 @@ from typing import Any, Protocol
 import numpy as np
 
 from pyanalysis.analysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
+from pyanalysis.analysis.seeding import Seed
 from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.fields import box_field, list_times, read_field
 from pyanalysis.foam.tables import read_mode_projection, read_total_mass
 from pyanalysis.measures.scene import MeanFlow, measure_scene
-from pyanalysis.analysis.seeding import Seed
 
 __all__ = ["MEAN_FLOW_VTU", "Seeded", "growth_signal", "measure_case", "export_mean_flow"]
 

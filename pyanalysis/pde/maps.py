@@ -27,10 +27,10 @@ import numpy as np
 
 from pyanalysis import jsonout
 from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
-from pyanalysis.theory.floquet import floquet_peak
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.scheme import StageFailed
 from pyanalysis.pde.stability import pde_stability, settled_state
+from pyanalysis.theory.floquet import floquet_peak
 from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q
 
 __all__ = ["AXES", "column", "crossing", "stability_map", "largest_exponent", "exponent_grid",

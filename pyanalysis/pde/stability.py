@@ -23,8 +23,8 @@ from numpy.typing import NDArray
 
 from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
 from pyanalysis.pde.base import BaseState, periodic_state
-from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.floquet import FloquetMode, floquet_modes, newton_step
+from pyanalysis.pde.params import BedParameters, Grid
 
 __all__ = [
     "SIDES",

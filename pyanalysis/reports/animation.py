@@ -14,15 +14,15 @@ from typing import Any
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
-import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+matplotlib.use("Agg")  # before pyplot is imported: no display is needed
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FuncAnimation, PillowWriter
 
-from pyanalysis.errors import check_integer  # noqa: E402
-from pyanalysis.foam.case import read_parameters, write_parameters  # noqa: E402
-from pyanalysis.foam.fields import box_field, list_times, read_cells  # noqa: E402
-from pyanalysis.foam.runner import run_case  # noqa: E402
+from pyanalysis.errors import check_integer
+from pyanalysis.foam.case import read_parameters, write_parameters
+from pyanalysis.foam.fields import box_field, list_times, read_cells
+from pyanalysis.foam.runner import run_case
 
 __all__ = ["animate_case"]
 

@@ -13,15 +13,15 @@ from typing import Any
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
-import numpy as np  # noqa: E402
+matplotlib.use("Agg")  # before pyplot is imported: no display is needed
+import matplotlib.pyplot as plt
+import numpy as np
 
-from pyanalysis.errors import ParameterError  # noqa: E402
-from pyanalysis.jsonout import output_folder  # noqa: E402
-from pyanalysis.jsonout import write as write_json  # noqa: E402
-from pyanalysis.measures.scene import SceneMeasures, measure_scene  # noqa: E402
-from pyanalysis.experiments.scenes import scene_dir  # noqa: E402
+from pyanalysis.errors import ParameterError
+from pyanalysis.experiments.scenes import scene_dir
+from pyanalysis.jsonout import output_folder
+from pyanalysis.jsonout import write as write_json
+from pyanalysis.measures.scene import SceneMeasures, measure_scene
 
 __all__ = ["FIGURES", "plot_probe", "plot_mean_flow", "write_report"]
 

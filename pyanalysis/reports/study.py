@@ -12,11 +12,11 @@ from typing import Any
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+matplotlib.use("Agg")  # before pyplot is imported: no display is needed
+import matplotlib.pyplot as plt
 
-from pyanalysis import jsonout  # noqa: E402
-from pyanalysis.experiments.study.analysis import OUTPUTS  # noqa: E402
+from pyanalysis import jsonout
+from pyanalysis.experiments.study.analysis import OUTPUTS
 
 __all__ = ["write_study"]
 

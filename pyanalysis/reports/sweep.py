@@ -28,11 +28,12 @@ from typing import Any
 
 import numpy as np
 
+from pyanalysis.analysis.onset_search import bifurcation_fit
 from pyanalysis.campaign.onset import ONSET_FILE
 from pyanalysis.campaign.results import RESULTS, manifest_path, read_results
+from pyanalysis.continuum import sound_speed
 from pyanalysis.errors import ParameterError, check_integer
 from pyanalysis.jsonout import write_text
-from pyanalysis.analysis.onset_search import bifurcation_fit
 from pyanalysis.reports.animation import animate_case
 from pyanalysis.reports.sweep_figures import (
     PAPER_GAMMA_C,
@@ -41,7 +42,6 @@ from pyanalysis.reports.sweep_figures import (
     plot_wavenumber,
 )
 from pyanalysis.theory import ModelParameters, floquet_peak, onset
-from pyanalysis.continuum import sound_speed
 
 __all__ = ["collect", "theory_onsets", "acoustic_frequencies", "write_report"]
 

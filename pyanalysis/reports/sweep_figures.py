@@ -14,11 +14,11 @@ from typing import Any
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
-import numpy as np  # noqa: E402
+matplotlib.use("Agg")  # before pyplot is imported: no display is needed
+import matplotlib.pyplot as plt
+import numpy as np
 
-from pyanalysis.theory import ModelParameters, sigma_m  # noqa: E402
+from pyanalysis.theory import ModelParameters, sigma_m
 
 __all__ = ["PAPER_GAMMA_C", "plot_amplitude", "plot_growth", "plot_wavenumber"]
 

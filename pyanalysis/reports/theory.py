@@ -13,14 +13,14 @@ from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
-import numpy as np  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
-from tqdm import tqdm  # noqa: E402
+matplotlib.use("Agg")  # before pyplot is imported: no display is needed
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import NullFormatter
+from tqdm import tqdm
 
-from pyanalysis.theory.onset import onset  # noqa: E402
-from pyanalysis.theory.stability import ModelParameters, sigma_eff  # noqa: E402
+from pyanalysis.theory.onset import onset
+from pyanalysis.theory.stability import ModelParameters, sigma_eff
 
 __all__ = ["plot_fig1", "stability_map_data", "plot_stability_map"]
 

@@ -280,7 +280,8 @@ def _tilde(q: Array, b: Bounce, p: ModelParameters) -> tuple[Coefficients, Array
     return c, c.C - lbar, c.D - mbar, c.E - nbar
 
 
-def sigma_pm(q: ArrayLike, gamma: float, params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+def sigma_pm(q: ArrayLike, gamma: float,
+             params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
     """Frozen flight-phase growth rates ``sigma_+`` and ``sigma_-`` of eq. (10).
 
     Notes
@@ -301,7 +302,8 @@ def sigma_pm(q: ArrayLike, gamma: float, params: ModelParameters) -> tuple[NDArr
     return 0.5 * (-bc + root), 0.5 * (-bc - root)
 
 
-def sigma_pm_contact(q: ArrayLike, params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+def sigma_pm_contact(q: ArrayLike,
+                     params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
     """Contact-phase growth rates ``sigma_pm = -B/2 +- sqrt(B^2 - 4 D0)/2``."""
     qa = _q_array(q)
     k2 = params.p2 + qa**2

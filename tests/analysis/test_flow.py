@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from pyanalysis.errors import ParameterError
 from pyanalysis.analysis.flow import (
     circulation_amplitude,
     density_ratio,
@@ -20,6 +19,7 @@ from pyanalysis.analysis.flow import (
     stream_function_from_faces,
 )
 from pyanalysis.continuum import sound_speed
+from pyanalysis.errors import ParameterError
 
 L, H = 10.0, 8.0
 

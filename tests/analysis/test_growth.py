@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from pyanalysis.errors import ParameterError
 from pyanalysis.analysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
+from pyanalysis.errors import ParameterError
 
 PERIOD = 2 * math.pi
 

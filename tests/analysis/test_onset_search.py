@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from pyanalysis.errors import ParameterError
 from pyanalysis.analysis.onset_search import OnsetSearch, bifurcation_fit, find_onset
+from pyanalysis.errors import ParameterError
 
 GAMMA_C = 1.2345
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pyanalysis.cli import main
-from pyanalysis.errors import ParameterError
 from pyanalysis.analysis.seeding import Seed, seed_values
 from pyanalysis.campaign.plan import case_name, parse_mesh, parse_values, plan_cases
+from pyanalysis.cli import main
+from pyanalysis.errors import ParameterError
 
 
 def test_ranges_include_the_stop_and_keep_round_values() -> None:

@@ -17,15 +17,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pyanalysis.analysis.growth import fit_growth
+from pyanalysis.analysis.onset_search import OnsetSearch
 from pyanalysis.campaign import MAX_CASES, MAX_CELLS, case_settings, plan_cases, read_results
 from pyanalysis.campaign.onset import growth_exponent
 from pyanalysis.campaign.plan import parse_values, run_length
 from pyanalysis.cli import main
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import check_parameters
-from pyanalysis.analysis.growth import fit_growth
 from pyanalysis.jsonout import write
-from pyanalysis.analysis.onset_search import OnsetSearch
 
 
 def refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str) -> str:

@@ -8,8 +8,14 @@ import numpy as np
 import pytest
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.foam import (box_field, check_parameters, make_case, read_field,
-                             read_parameters, write_internal_field)
+from pyanalysis.foam import (
+    box_field,
+    check_parameters,
+    make_case,
+    read_field,
+    read_parameters,
+    write_internal_field,
+)
 from pyanalysis.foam.environment import TEMPLATE_DIR
 
 

@@ -12,14 +12,14 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from pyanalysis.continuum import shear_decay_rate, standing_wave
 from pyanalysis.errors import ParameterError
 from pyanalysis.pde import maps as pde_maps
-from pyanalysis.pde.maps import column
-from pyanalysis.continuum import shear_decay_rate, standing_wave
 from pyanalysis.pde.base import BaseState, hydrostatic_state, periodic_state
+from pyanalysis.pde.floquet import PeriodMap, floquet_modes, linear_size
+from pyanalysis.pde.maps import column
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.scheme import march
-from pyanalysis.pde.floquet import PeriodMap, floquet_modes, linear_size
 from pyanalysis.pde.stability import settled_state
 
 

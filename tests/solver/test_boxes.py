@@ -7,11 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from pyanalysis.foam import (box_field, list_times, make_case, read_field, read_total_mass,
-                             run_case)
-
 from casetools import replace_in
+
+from pyanalysis.foam import box_field, list_times, make_case, read_field, read_total_mass, run_case
 
 SHORT = dict(Gamma=1.2, periods=1, averageFrom=0.5, writeEvery=1)
 

@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from casetools import replace_in
 
 from pyanalysis.foam import list_times, make_case, read_cells, read_field, read_total_mass, run_case
-
-from casetools import replace_in
 
 # The paper's convection scene, coarse and short
 SCENE = dict(Gamma=1.2, nx=16, nz=16, periods=2, averageFrom=1, writeEvery=1)

@@ -11,14 +11,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from casetools import switch_off_gravity
 from scipy.optimize import curve_fit
 
-from pyanalysis.foam import (box_field, list_times, make_case, read_field, read_probes,
-                             run_case, write_internal_field)
-from pyanalysis.continuum import (hydrostatic_density, shear_decay_rate, sound_speed,
-                                         standing_wave)
-
-from casetools import switch_off_gravity
+from pyanalysis.continuum import hydrostatic_density, shear_decay_rate, sound_speed, standing_wave
+from pyanalysis.foam import (
+    box_field,
+    list_times,
+    make_case,
+    read_field,
+    read_probes,
+    run_case,
+    write_internal_field,
+)
 
 T, R, H, L = 10.0, 10.0, 10.0, 10.0
 NU = 1 / R

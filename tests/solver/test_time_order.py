@@ -12,11 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from pyanalysis.foam import (CaseFailed, list_times, make_case, read_field, run_case,
-                             write_internal_field)
-
 from casetools import continue_run, replace_in, switch_off_gravity
+
+from pyanalysis.foam import CaseFailed, list_times, make_case, read_field, run_case, write_internal_field
 
 H = 10.0
 NZ = 32
@@ -122,9 +120,9 @@ def test_a_runaway_speed_is_a_named_failure(tmp_path: Path) -> None:
 def bouncing_outputs(tmp_path: Path, scheme: str, outer: int, steps: int) -> tuple[float, float]:
     """Probe amplitude and A of the bouncing scene on 16 x 16, periods 8-12,
     in ``steps`` steps a period (the Courant limits do not bind)."""
+    from pyanalysis.experiments.scenes import scene_dir
     from pyanalysis.foam import read_parameters
     from pyanalysis.measures.scene import measure_scene
-    from pyanalysis.experiments.scenes import scene_dir
 
     case = make_case(tmp_path / f"bouncing_{scheme}{outer}_{steps}",
                      **(read_parameters(scene_dir("bouncing")).entries() | dict(

@@ -10,7 +10,13 @@ import logging
 import math
 from typing import Any
 
-from pyanalysis.analysis.convergence import observed_order, pareto_front, phase_difference, relative_error, richardson
+from pyanalysis.analysis.convergence import (
+    observed_order,
+    pareto_front,
+    phase_difference,
+    relative_error,
+    richardson,
+)
 from pyanalysis.errors import ParameterError
 from pyanalysis.experiments.study.plan import TIME_SERIES
 

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from pyanalysis.errors import ParameterError, check_choice, check_integer
-from pyanalysis.foam.presets import PRESETS, preset_parameters
 from pyanalysis.experiments.scenes import SCENES
+from pyanalysis.foam.presets import PRESETS, preset_parameters
 
 __all__ = [
     "StudyRun",

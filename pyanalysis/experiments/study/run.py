@@ -17,12 +17,12 @@ import numpy as np
 from pyanalysis.campaign.plan import CaseSpec
 from pyanalysis.campaign.run import run_campaign
 from pyanalysis.errors import ParameterError, check_positive
+from pyanalysis.experiments.scenes import scene_dir
+from pyanalysis.experiments.study.plan import StudyRun
 from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.executors import Executor
 from pyanalysis.foam.tables import read_total_mass
 from pyanalysis.measures.scene import measure_scene
-from pyanalysis.experiments.scenes import scene_dir
-from pyanalysis.experiments.study.plan import StudyRun
 
 __all__ = ["measure_run", "run_study"]
 
