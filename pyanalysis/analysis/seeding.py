@@ -142,7 +142,7 @@ def seed_values(seed: Seed, nx: int, nz: int, L: float, H: float, rho0: float = 
     if seed.field == "rho":
         vertical = np.cos(seed.q * z)
         grid = rho0 * (1.0 + seed.amplitude * f * vertical)
-        out = np.repeat(grid[:, None, :], ny, axis=1).reshape(-1)
+        out: NDArray[np.float64] = np.repeat(grid[:, None, :], ny, axis=1).reshape(-1)
     else:
         q = seed.q or math.pi / H
         if seed.shape == "mode":

@@ -157,7 +157,7 @@ def run_length(periods: float) -> dict[str, Any]:
     """
     periods = check_positive("periods", periods)
     write_every = max(1, round(periods / 8))
-    average_from = write_every * max(1, round(periods / (3 * write_every)))
+    average_from: float = write_every * max(1, round(periods / (3 * write_every)))
     if average_from >= periods:
         average_from = 0.5 * periods
     return {"periods": int(periods) if periods == int(periods) else periods,

@@ -24,7 +24,7 @@ __all__ = ["add_parser"]
 logger = logging.getLogger(__name__)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``scene`` command group and its subcommands."""
     from pyanalysis.experiments.scenes import SCENES
     from pyanalysis.foam.presets import PRESETS

@@ -23,7 +23,7 @@ __all__ = ["add_parser"]
 logger = logging.getLogger(__name__)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``study`` command group and its subcommands."""
     study = subparsers.add_parser(
         "study",

@@ -82,7 +82,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
     add_executor_options(parser)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``sweep``, ``onset`` and ``report`` commands."""
     p = subparsers.add_parser("sweep", help="run a grid of cases (Gamma, side walls, mesh, ...)",
                               description="Make and run one case per point of the grid, "

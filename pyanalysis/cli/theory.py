@@ -35,7 +35,7 @@ __all__ = ["add_parser"]
 logger = logging.getLogger(__name__)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``theory`` command group and its subcommands."""
     theory = subparsers.add_parser(
         "theory", help="linear theory of the paper: bouncing ball, sigma_eff, onset, Floquet",
@@ -131,8 +131,9 @@ def _onset_dict(r: OnsetResult) -> dict[str, Any]:
 
 def _cmd_onset(args: argparse.Namespace) -> int:
     params = _params(args)
+    modes: list[OnsetResult] = []
     if args.M is None:
-        best, modes = onset(params, args.method, xtol=args.xtol), []
+        best = onset(params, args.method, xtol=args.xtol)
     else:
         best, modes = onset_over_modes(params, check_integer("M", args.M, 1), args.method,
                                        xtol=args.xtol)

@@ -44,7 +44,8 @@ def _modes(text: str) -> list[int]:
             for v in _values("modes", text)]
 
 
-def add_subcommands(sub: argparse._SubParsersAction, as_json: argparse.ArgumentParser) -> None:  # type: ignore[type-arg]
+def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
+                    as_json: argparse.ArgumentParser) -> None:
     """Register ``pde``, ``pde-onset``, ``pde-map`` and ``pde-levels`` under ``theory``."""
     bed = argparse.ArgumentParser(add_help=False)
     group = bed.add_argument_group("the bed and its box")
@@ -162,7 +163,7 @@ def _cmd_pde(args: argparse.Namespace) -> int:
     else:
         exponents = list(pde_stability(params, modes, args.L, args.sides, grid, count,
                                        base=base).exponents)
-    report = {"parameters": {"gamma": args.gamma, "L": args.L, "H": args.H, "R": args.R,
+    report: dict[str, Any] = {"parameters": {"gamma": args.gamma, "L": args.L, "H": args.H, "R": args.R,
                              "T": args.T, "b": args.b, "chi": args.chi, "sides": args.sides},
               "grid": {"nz": grid.nz, "steps": grid.steps},
               "base_state": base.summary() | {"periods_marched": base.periods_marched},

@@ -20,7 +20,7 @@ __all__ = ["add_parser"]
 logger = logging.getLogger(__name__)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``units`` command."""
     p = subparsers.add_parser(
         "units", help="a bed in SI units as caseParameters entries (Gamma, L, H, R, T)",

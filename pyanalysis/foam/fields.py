@@ -21,6 +21,7 @@ import logging
 import re
 import shutil
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,6 +49,9 @@ _TRAILER = b"// ****"
 # How C++ streams print a non-finite double: nan, -nan, inf, -inf
 _NON_FINITE = re.compile(r"(?<![A-Za-z])-?(?:nan|inf)(?![A-Za-z])", re.I)
 
+
+#: float64 from the files, float32 through pyvista
+Real = TypeVar("Real", np.float32, np.float64)
 
 def list_times(case: str | Path) -> list[str]:
     """The written time folders of a serial or reconstructed case, in order."""
@@ -93,7 +97,7 @@ def read_field(case: str | Path, time: str, name: str) -> NDArray[np.float64]:
     return numbers if width == 1 else numbers.reshape(count, width)
 
 
-def box_field(values: NDArray[np.float64], nx: int, nz: int, ny: int = 1) -> NDArray[np.float64]:
+def box_field(values: NDArray[Real], nx: int, nz: int, ny: int = 1) -> NDArray[Real]:
     """Reshape a cell field of the template's box mesh to ``(nz, nx[, 3])``.
 
     A 3D box (``ny > 1``) gives ``(nz, ny, nx[, 3])``.
@@ -132,6 +136,8 @@ def read_cells(case: str | Path, time: float | None = None,
     times = reader.time_values
     reader.set_active_time_value(times[-1] if time is None else min(times, key=lambda t: abs(t - time)))
     mesh = reader.read()["internalMesh"]
+    if mesh is None:
+        raise ValueError(f"{case}: the reader found no internal mesh")
     cells = {name: np.asarray(mesh.cell_data[name]) for name in mesh.cell_data}
     cells["C"] = np.asarray(mesh.cell_centers().points)
     return cells

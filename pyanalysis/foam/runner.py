@@ -27,6 +27,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from pyanalysis import jsonout
 from pyanalysis.errors import check_integer, check_positive
@@ -169,7 +170,8 @@ def reached_last_write(case: str | Path) -> bool:
     return log_finished(case / SOLVER_LOG) and _missing_last_write(case) is None
 
 
-def _attempts(case: Path) -> list[list[float | None]]:
+def _attempts(case: Path) -> list[list[Any]]:
+    """The case's starts as [start, end] times, end None while it runs."""
     path = case / _ATTEMPTS
     return json.loads(path.read_text())["attempts"] if path.is_file() else []
 

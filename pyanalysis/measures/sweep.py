@@ -41,7 +41,8 @@ SKIP_PERIODS = 10
 class Seeded(Protocol):
     """What the measures need of a planned case: its seed (a campaign's CaseSpec has it)."""
 
-    seed: Seed | None
+    @property
+    def seed(self) -> Seed | None: ...
 
 
 def growth_signal(run_dir: Path, seed: Seed | None,

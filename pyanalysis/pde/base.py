@@ -110,12 +110,12 @@ class BaseState:
     def z_cells(self) -> Array:
         """Heights of the cell centres."""
         h = self.grid.spacing(self.params.H)
-        return (np.arange(self.grid.nz) + 0.5) * h
+        return (np.arange(self.grid.nz, dtype=float) + 0.5) * h
 
     @property
     def times(self) -> Array:
         """The times of :attr:`states`."""
-        return np.arange(self.states.shape[0]) * self.grid.dt
+        return np.arange(self.states.shape[0], dtype=float) * self.grid.dt
 
     @property
     def density(self) -> Array:

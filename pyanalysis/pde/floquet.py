@@ -81,7 +81,7 @@ def _linear_jacobian(d: Derivatives, k: float, nu: float, chi: float, h: float) 
     faces = np.arange(1, nz)
     i_rho, i_u, i_w = 3 * cells, 3 * cells + 1, 3 * faces - 1
 
-    def put(rows: Array, offset: int, values: Array | float) -> None:
+    def put(rows: NDArray[np.intp], offset: int, values: Array | float) -> None:
         values = np.broadcast_to(values, (levels, rows.size))
         cols = rows + offset
         ok = (cols >= 0) & (cols < n)

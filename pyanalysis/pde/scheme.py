@@ -39,6 +39,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, field
+from typing import Literal, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -285,6 +286,12 @@ def _positive_or(guess: Array, fallback: Array) -> Array:
     return guess if np.min(guess[0::2]) > 0 else fallback
 
 
+@overload
+def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1, *,
+          record: Literal[True]) -> tuple[Array, Array, Array]: ...
+@overload
+def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,
+          record: Literal[False] = False) -> tuple[Array, None, None]: ...
 def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,
           record: bool = False) -> tuple[Array, Array | None, Array | None]:
     """March ``periods`` whole periods from t = 0.
@@ -298,16 +305,15 @@ def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,
         t = 0 to 2 pi) and its TR-BDF2 stage states.
     """
     periods = check_integer("periods", periods, 1)
-    states = stages = None
-    for p in range(periods):
-        keep = record and p == periods - 1
-        if keep:
-            states = np.empty((grid.steps + 1, y.size))
-            stages = np.empty((grid.steps, y.size))
-            states[0] = y
+    for _ in range(periods - 1 if record else periods):
         for n in range(grid.steps):
-            stage, y = step(y, n * grid.dt, params, grid)
-            if keep:
-                stages[n] = stage
-                states[n + 1] = y
+            _, y = step(y, n * grid.dt, params, grid)
+    if not record:
+        return y, None, None
+    states = np.empty((grid.steps + 1, y.size))
+    stages = np.empty((grid.steps, y.size))
+    states[0] = y
+    for n in range(grid.steps):
+        stages[n], y = step(y, n * grid.dt, params, grid)
+        states[n + 1] = y
     return y, states, stages

@@ -10,6 +10,7 @@ import logging
 import math
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -93,7 +94,8 @@ def stability_map_data(params: ModelParameters | None = None,
         for name, method in jobs:
             gc = []
             for value in MAP_RANGES[name]:
-                r = onset(replace(p, **{name: float(value)}), method)
+                changed: dict[str, Any] = {name: float(value)}
+                r = onset(replace(p, **changed), method)
                 gc.append(r.gamma_c if r.found and r.kind == "crossing" else math.nan)
                 bar.update()
             data[name][method] = np.array(gc)

@@ -135,7 +135,7 @@ def propagator(
     t_end = check_positive("t_end", t_end)
     n = check_integer("n_steps", n_steps, 1)
     h = t_end / n
-    start = h * np.arange(n)
+    start = h * np.arange(n, dtype=float)
     t1 = start + (0.5 - _GAUSS_OFFSET) * h
     t2 = start + (0.5 + _GAUSS_OFFSET) * h
     m1 = _companion(np.asarray(a1(t1), dtype=complex), np.asarray(a0(t1), dtype=complex))

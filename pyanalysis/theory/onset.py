@@ -17,6 +17,7 @@ import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
@@ -208,7 +209,7 @@ def _result(method: str, params: ModelParameters, gamma_c: float, pk: Peak, kind
 
 
 def onset_over_modes(
-    params: ModelParameters, M: int, method: str = "averaged", **kwargs: float
+    params: ModelParameters, M: int, method: str = "averaged", **kwargs: Any
 ) -> tuple[OnsetResult, list[OnsetResult]]:
     """Onset for each mode ``m = 1..M`` and the lowest of them.
 

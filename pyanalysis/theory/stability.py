@@ -297,7 +297,7 @@ def sigma_pm(q: ArrayLike, gamma: float,
     """
     qa = _q_array(q)
     c, ct, dt, et = _tilde(qa, bounce(gamma), params)
-    bc = c.B + 1j * ct
+    bc: NDArray[np.complex128] = c.B + 1j * ct
     root = np.sqrt(bc**2 - 4.0 * (dt + 1j * et))
     return 0.5 * (-bc + root), 0.5 * (-bc - root)
 
@@ -308,7 +308,7 @@ def sigma_pm_contact(q: ArrayLike,
     qa = _q_array(q)
     k2 = params.p2 + qa**2
     bb = k2 / params.Rh
-    root = np.sqrt((bb**2 - 4.0 * params.T * k2).astype(complex))
+    root: NDArray[np.complex128] = np.sqrt((bb**2 - 4.0 * params.T * k2).astype(complex))
     return 0.5 * (-bb + root), 0.5 * (-bb - root)
 
 
