@@ -2,11 +2,20 @@
 
 The model is that of Hayakawa, Yue & Hong, Phys. Rev. Lett. 75, 2328 (1995),
 in units ``g = omega = 1``.  The top level re-exports the small typed API of
-the linear theory, the unit conversion and the shared error type; importing
+the linear theory, the unit conversion and the error hierarchy; importing
 it needs neither OpenFOAM nor matplotlib.
 """
 
-from pyanalysis.errors import ParameterError
+from pyanalysis.errors import (
+    CaseFailed,
+    CorruptData,
+    FoamNotBuilt,
+    FolderBusy,
+    Interrupted,
+    ParameterError,
+    PyanalysisError,
+    RunFailed,
+)
 from pyanalysis.theory import (
     GAMMA_MAX,
     Bounce,
@@ -24,7 +33,14 @@ from pyanalysis.theory import (
 from pyanalysis.units import DimensionlessSetup, PhysicalSetup, to_dimensionless, to_physical
 
 __all__ = [
+    "PyanalysisError",
     "ParameterError",
+    "CorruptData",
+    "FolderBusy",
+    "RunFailed",
+    "FoamNotBuilt",
+    "CaseFailed",
+    "Interrupted",
     "GAMMA_MAX",
     "Bounce",
     "bounce",

@@ -1,9 +1,28 @@
-"""Input validation shared by the whole package.
+"""The errors that pyanalysis raises on purpose, and the input checks shared by the package.
+
+One hierarchy, exported at the top of the package::
+
+    PyanalysisError                 exit status 1
+    +-- ParameterError              2   a value outside the range where it is defined
+    |   +-- StageFailed             2   a PDE grid too coarse for its state
+    +-- CorruptData                 2   a file that does not hold what it should
+    |   +-- TableError              2   a function object's table that is not one
+    +-- FolderBusy                  2   a folder that another campaign holds
+    +-- RunFailed                   1   a run that could not be made or ended badly
+    |   +-- FoamNotBuilt            1   the solver is not built
+    |   +-- ExecutionFailed         1   a process or job that did not end with a status
+    |   +-- CaseFailed              1   a step of a case's Allrun failed
+    +-- Interrupted               130   a run stopped on request
+
+The command line prints any of them as one line on stderr and exits with the
+class's :attr:`~PyanalysisError.exit_status`, never with a traceback.
 
 Every public function that takes a physical or numerical parameter checks it
-through the helpers here, so that a bad value always raises the same
-:class:`ParameterError`, which names the parameter and the range it must lie in.
-The command line turns that error into one line on stderr and exit status 2.
+through the ``check_*`` helpers here, so that a bad value always raises the
+same :class:`ParameterError`, which names the parameter and the range it must
+lie in.  A results table or caseParameters that a user names as input and
+that cannot be read is a ParameterError too: the path is the value that is
+wrong.
 """
 
 from __future__ import annotations
@@ -11,13 +30,24 @@ from __future__ import annotations
 import logging
 import math
 from numbers import Integral, Real
-from typing import Any
+from pathlib import Path
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "PyanalysisError",
     "ParameterError",
+    "StageFailed",
+    "CorruptData",
+    "TableError",
+    "FolderBusy",
+    "RunFailed",
+    "FoamNotBuilt",
+    "ExecutionFailed",
+    "CaseFailed",
+    "Interrupted",
     "check_finite",
     "check_positive",
     "check_nonnegative",
@@ -29,7 +59,19 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 
-class ParameterError(ValueError):
+class PyanalysisError(Exception):
+    """The base of every error that pyanalysis raises on purpose.
+
+    Attributes
+    ----------
+    exit_status : int
+        The command line's exit status for it.
+    """
+
+    exit_status: ClassVar[int] = 1
+
+
+class ParameterError(PyanalysisError, ValueError):
     """A parameter lies outside the range in which the model is defined.
 
     Parameters
@@ -44,6 +86,8 @@ class ParameterError(ValueError):
         Why the range is what it is, appended to the message.
     """
 
+    exit_status = 2
+
     def __init__(self, name: str, value: Any, allowed: str, reason: str = "") -> None:
         self.name = name
         self.value = value
@@ -53,6 +97,94 @@ class ParameterError(ValueError):
         if reason:
             message += f" ({reason})"
         super().__init__(message)
+
+
+class StageFailed(ParameterError):
+    """A PDE step's stage equations did not converge: the grid is too coarse for the state."""
+
+    def __init__(self, nz: int, steps: int, t: float, reason: str) -> None:
+        super().__init__("grid", f"{nz} cells, {steps} steps a period",
+                         "more steps a period or more cells (a larger fineness)",
+                         f"{reason} at t = {t:.6g}")
+        self.nz, self.steps = nz, steps
+
+
+class CorruptData(PyanalysisError, ValueError):
+    """A file that does not hold what it should: a field, a mesh or a table a run wrote."""
+
+    exit_status = 2
+
+
+class TableError(CorruptData):
+    """A function-object table that is not a table of numbers (named, with its line)."""
+
+
+class FolderBusy(PyanalysisError):
+    """Another process holds the folder: its campaign is running there.
+
+    Parameters
+    ----------
+    folder : str
+        The folder, as given.
+    holder : str
+        Who holds it (a process id).
+    """
+
+    exit_status = 2
+
+    def __init__(self, folder: str, holder: str) -> None:
+        self.folder, self.holder = folder, holder
+        super().__init__(f"out = {folder!r} is in use: process {holder} is running a campaign in it")
+
+
+class RunFailed(PyanalysisError, RuntimeError):
+    """A run that could not be made, started or finished."""
+
+
+class FoamNotBuilt(RunFailed):
+    """The solver or the fetched OpenFOAM tree is missing: run ``./Allwmake``."""
+
+
+class ExecutionFailed(RunFailed):
+    """A run that was not started, or that ended without Allrun's exit status.
+
+    A batch queue that refuses a job, or stops it (its time limit, its
+    memory limit, a cancel, a failed node), raises this with the
+    scheduler's word for it in ``reason``.
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(reason)
+
+
+class CaseFailed(RunFailed):
+    """A step of a case's Allrun failed; ``reason`` says how, in one line.
+
+    Attributes
+    ----------
+    case : Path
+        The case folder.
+    log : Path or None
+        The log of the failed step.
+    reason : str
+        The fatal error as OpenFOAM printed it, Allrun's message, or what is
+        missing.
+    kind : str
+        One of :data:`pyanalysis.foam.runner.FAILURE_KINDS`.
+    """
+
+    def __init__(self, case: Path, log: Path | None, reason: str,
+                 kind: str = "fatal error") -> None:
+        self.case, self.log, self.reason, self.kind = case, log, reason, kind
+        where = f" (see {log})" if log else ""
+        super().__init__(f"case {case} failed{where}: {reason}")
+
+
+class Interrupted(PyanalysisError):
+    """A run was stopped on request (SIGINT, SIGTERM or a stop event); its processes are stopped too."""
+
+    exit_status = 130
 
 
 def _as_float(name: str, value: Any, allowed: str) -> float:

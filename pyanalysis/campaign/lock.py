@@ -17,7 +17,7 @@ import threading
 from collections.abc import Iterator
 from pathlib import Path
 
-from pyanalysis.errors import ParameterError
+from pyanalysis.errors import FolderBusy
 
 __all__ = ["LOCK_FILE", "campaign_lock"]
 
@@ -35,7 +35,7 @@ def campaign_lock(out: Path) -> Iterator[None]:
 
     Raises
     ------
-    ParameterError
+    FolderBusy
         If another process holds it: nothing is written then.
     """
     key = Path(out).resolve()
@@ -49,8 +49,7 @@ def campaign_lock(out: Path) -> Iterator[None]:
             except BlockingIOError:
                 holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
                 os.close(fd)
-                raise ParameterError("out", str(out), "a folder that no other campaign is using",
-                                     f"process {holder} is running a campaign in it") from None
+                raise FolderBusy(str(out), holder) from None
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
             _held[key] = [fd, 1]

@@ -41,13 +41,13 @@ from pyanalysis.campaign.results import (
     write_manifest,
     write_results,
 )
-from pyanalysis.errors import ParameterError, check_integer
+from pyanalysis.errors import CaseFailed, Interrupted, ParameterError, check_integer
 from pyanalysis.foam.case import check_case_path, make_case
 from pyanalysis.foam.environment import require_solver
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.foam.fields import write_internal_field
 from pyanalysis.foam.parameters import CaseParameters
-from pyanalysis.foam.runner import CaseFailed, allrun_wall_time, reached_last_write, run_case
+from pyanalysis.foam.runner import allrun_wall_time, reached_last_write, run_case
 from pyanalysis.jsonout import output_folder
 
 __all__ = ["Measure", "NOT_MEASURABLE", "CampaignSummary", "prepare_case", "run_campaign",
@@ -134,8 +134,6 @@ def _measured(case: Path, spec: CaseSpec, measure: Measure) -> dict[str, Any]:
         return {"status": "failed", "failure": NOT_MEASURABLE, "reason": f"{NOT_MEASURABLE}: {exc}"}
 
 
-class _Interrupted(Exception):
-    pass
 
 
 def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *,
@@ -190,8 +188,12 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     ParameterError
         Before anything is written: for a case out of range, a plan over the
         limits, cases that the executor cannot run (more MPI ranks than the
-        cores here, options that sbatch refuses), an output folder
-        that cannot be used, or one that another campaign holds.
+        cores here, options that sbatch refuses), or an output folder
+        that cannot be used.
+    FolderBusy
+        If another campaign holds the output folder.
+    FoamNotBuilt
+        After those checks, if the solver is not built.
 
     Notes
     -----
@@ -300,7 +302,7 @@ class _Campaign:
         finished_time = 0.0
 
         def on_signal(signum: int, frame: Any) -> None:
-            raise _Interrupted
+            raise Interrupted(f"signal {signum}")
 
         in_main = threading.current_thread() is threading.main_thread()
         previous = ({s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -328,7 +330,7 @@ class _Campaign:
                                         f"{len(summary.failed)} failed of {len(todo)}")
                 bar.n = round(min(total, finished_time + sum(self.reached.values())), 3)
                 bar.refresh()
-        except (_Interrupted, KeyboardInterrupt):
+        except (Interrupted, KeyboardInterrupt):
             summary.interrupted = True
             logger.warning("interrupted: running cases stopped; run again to resume")
         finally:

@@ -4,9 +4,10 @@ Commands come in groups (``theory``, ``scene``, ``study``, ``sweep``,
 ``units``).  Each group is a module of this package listed in
 :data:`COMMAND_GROUPS` that provides ``add_parser(subparsers)``; it registers
 its subcommands and gives each a ``func(args) -> int`` default.  The group
-modules only translate arguments into calls of the package.  A bad parameter
-anywhere ends the program with one line on stderr and exit status 2, never a
-traceback.
+modules only translate arguments into calls of the package.  Any of the
+package's errors (:mod:`pyanalysis.errors`) ends the program here, the one
+place that catches them, with one line on stderr and the error's exit status
+(2 for a bad parameter), never a traceback.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from pyanalysis.errors import ParameterError
+from pyanalysis.errors import PyanalysisError
 
 __all__ = ["COMMAND_GROUPS", "build_parser", "main"]
 
@@ -62,6 +63,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     try:
         return int(args.func(args))
-    except ParameterError as exc:
+    except PyanalysisError as exc:
         print(f"pyanalysis: error: {exc}", file=sys.stderr)
-        return 2
+        return exc.exit_status

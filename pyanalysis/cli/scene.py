@@ -17,7 +17,6 @@ import sys
 
 from pyanalysis.cli.options import folder
 from pyanalysis.errors import ParameterError
-from pyanalysis.foam import CaseFailed, FoamNotBuilt
 
 __all__ = ["add_parser"]
 
@@ -59,15 +58,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     if args.test and args.preset:
         raise ParameterError("--preset", args.preset, "either --test or --preset, not both")
-    try:
-        if args.preset:
-            run = run_preset_scene(args.name, args.preset, processes=args.processes)
-        else:
-            run = run_scene(args.name, test=args.test, processes=args.processes,
-                            progress=sys.stderr.isatty())
-    except (CaseFailed, FoamNotBuilt) as exc:
-        print(f"pyanalysis: {exc}", file=sys.stderr)
-        return 1
+    if args.preset:
+        run = run_preset_scene(args.name, args.preset, processes=args.processes)
+    else:
+        run = run_scene(args.name, test=args.test, processes=args.processes,
+                        progress=sys.stderr.isatty())
     print(run.run_dir)
     return 0
 

@@ -16,7 +16,6 @@ import sys
 from pathlib import Path
 
 from pyanalysis.cli.options import add_executor_options, cancel_folders, executor_from, folder
-from pyanalysis.foam import FoamNotBuilt
 
 __all__ = ["add_parser"]
 
@@ -58,13 +57,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.cancel:
         return cancel_folders([args.out / scene for scene in args.scenes], executor)
     plan = study_plan(tuple(args.scenes), mesh_series(args.coarsest, args.finest), args.middle)
-    try:
-        results, interrupted = run_study(args.out, plan, periods=args.periods,
-                                         spin_up=args.spin_up, progress=sys.stderr.isatty(),
-                                         workers=args.workers, executor=executor)
-    except FoamNotBuilt as exc:
-        print(f"pyanalysis: {exc}", file=sys.stderr)
-        return 1
+    results, interrupted = run_study(args.out, plan, periods=args.periods,
+                                     spin_up=args.spin_up, progress=sys.stderr.isatty(),
+                                     workers=args.workers, executor=executor)
     if interrupted:
         print("study interrupted: run again to resume")
         return 130

@@ -176,7 +176,6 @@ def _check_two_d(fixed: dict[str, Any]) -> None:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from pyanalysis.campaign.plan import parse_values, plan_cases
     from pyanalysis.campaign.run import run_campaign
-    from pyanalysis.foam import FoamNotBuilt
     from pyanalysis.measures.sweep import measure_case
 
     executor = executor_from(args)
@@ -199,18 +198,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     seed = _seed(args)
     _check_seed_sides(seed, varied["sideWalls"])
     specs = plan_cases(varied, fixed, seed, max_cases=args.max_cases, max_cells=args.max_cells)
-    try:
-        summary = run_campaign(specs, args.out, measure_case, workers=args.workers,
-                               processes=args.processes, executor=executor,
-                               progress=sys.stderr.isatty(),
-                               description={"varied": varied, "fixed": fixed,
-                                            "seed": seed.as_dict() if seed else None,
-                                            "preset": args.preset},
-                               remeasure=args.remeasure, max_cases=args.max_cases,
-                               max_cells=args.max_cells)
-    except FoamNotBuilt as exc:
-        print(f"pyanalysis: {exc}", file=sys.stderr)
-        return 1
+    summary = run_campaign(specs, args.out, measure_case, workers=args.workers,
+                           processes=args.processes, executor=executor,
+                           progress=sys.stderr.isatty(),
+                           description={"varied": varied, "fixed": fixed,
+                                        "seed": seed.as_dict() if seed else None,
+                                        "preset": args.preset},
+                           remeasure=args.remeasure, max_cases=args.max_cases,
+                           max_cells=args.max_cells)
     for name in summary.failed:
         print(f"failed: {name}: {summary.rows[name].get('reason')}")
     print(f"sweep {summary.line}")
@@ -221,7 +216,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_onset(args: argparse.Namespace) -> int:
     from pyanalysis.campaign.onset import run_onset_search
-    from pyanalysis.foam import FoamNotBuilt
 
     executor = executor_from(args)
     fixed = _settings(args)
@@ -243,16 +237,12 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     workers = 1 if args.workers is None else args.workers
     status = 0
     for side in sides:
-        try:
-            result = run_onset_search(fixed | {"sideWalls": side}, seed, low, high, args.tol,
-                                      Path(args.out) / str(side), workers=workers,
-                                      processes=args.processes, initial=args.initial,
-                                      progress=sys.stderr.isatty(), remeasure=args.remeasure,
-                                      max_cases=args.max_cases, max_cells=args.max_cells,
-                                      executor=executor)
-        except FoamNotBuilt as exc:
-            print(f"pyanalysis: {exc}", file=sys.stderr)
-            return 1
+        result = run_onset_search(fixed | {"sideWalls": side}, seed, low, high, args.tol,
+                                  Path(args.out) / str(side), workers=workers,
+                                  processes=args.processes, initial=args.initial,
+                                  progress=sys.stderr.isatty(), remeasure=args.remeasure,
+                                  max_cases=args.max_cases, max_cells=args.max_cells,
+                                  executor=executor)
         print(f"{side}: {result['message']}")
         if result["character"]:
             print(f"{side}: {result['character']}")

@@ -15,7 +15,7 @@ need only the files.
 """
 
 from pyanalysis.foam.case import make_case, read_parameters, template_parameters, write_parameters
-from pyanalysis.foam.environment import FoamNotBuilt, solver_available
+from pyanalysis.foam.environment import solver_available
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.foam.fields import (
     box_field,
@@ -25,7 +25,7 @@ from pyanalysis.foam.fields import (
     write_internal_field,
 )
 from pyanalysis.foam.parameters import CaseParameters, check_parameters
-from pyanalysis.foam.runner import CaseFailed, Run, RunInterrupted, run_case
+from pyanalysis.foam.runner import Run, run_case
 from pyanalysis.foam.tables import TimeSeries, read_extrema, read_probes, read_total_mass
 
 __all__ = [
@@ -38,10 +38,7 @@ __all__ = [
     "Executor",
     "LocalExecutor",
     "Run",
-    "CaseFailed",
-    "RunInterrupted",
     "run_case",
-    "FoamNotBuilt",
     "solver_available",
     "TimeSeries",
     "box_field",

@@ -14,11 +14,12 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from pyanalysis.errors import FoamNotBuilt
+
 __all__ = [
     "PROJECT_DIR",
     "TEMPLATE_DIR",
     "SOLVER",
-    "FoamNotBuilt",
     "foam_environment",
     "solver_available",
     "require_solver",
@@ -32,8 +33,6 @@ TEMPLATE_DIR = PROJECT_DIR / "cases" / "template"
 SOLVER = "vibratedBedFoam"
 
 
-class FoamNotBuilt(RuntimeError):
-    """The solver or the fetched OpenFOAM tree is missing: run ``./Allwmake``."""
 
 
 @functools.cache

@@ -27,7 +27,7 @@ from typing import Protocol
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam.environment import environ_with_foam
 
-__all__ = ["Execution", "Executor", "ExecutionFailed", "LocalExecutor", "PID_FILE"]
+__all__ = ["Execution", "Executor", "LocalExecutor", "PID_FILE"]
 
 logger = logging.getLogger(__name__)
 
@@ -35,17 +35,6 @@ logger = logging.getLogger(__name__)
 PID_FILE = ".allrun.pid"
 
 
-class ExecutionFailed(RuntimeError):
-    """A run that was not started, or that ended without Allrun's exit status.
-
-    A batch queue that refuses a job, or stops it (its time limit, its
-    memory limit, a cancel, a failed node), raises this with the
-    scheduler's word for it in ``reason``.
-    """
-
-    def __init__(self, reason: str) -> None:
-        self.reason = reason
-        super().__init__(reason)
 
 
 class Execution(Protocol):

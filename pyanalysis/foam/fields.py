@@ -26,6 +26,7 @@ from typing import TypeVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pyanalysis.errors import CorruptData
 from pyanalysis.foam.mesh import cell_count
 
 __all__ = [
@@ -78,18 +79,18 @@ def read_field(case: str | Path, time: str, name: str) -> NDArray[np.float64]:
     text = (Path(case) / time / name).read_text()
     match = re.search(r"^internalField\s+(uniform|nonuniform)\s+", text, flags=re.M)
     if match is None:
-        raise ValueError(f"{name} at {time}: no internalField")
+        raise CorruptData(f"{name} at {time}: no internalField")
     rest = text[match.end():]
     if match.group(1) == "uniform":
         entry = rest.split(";", 1)[0]
         if "$" in entry or "#" in entry:
-            raise ValueError(f"{name} at {time}: the value '{entry}' is a macro; read a written time")
+            raise CorruptData(f"{name} at {time}: the value '{entry}' is a macro; read a written time")
         value = np.array([float(x) for x in NUMBER.findall(entry)])
         cells = cell_count(Path(case))
         return np.full(cells, value[0]) if value.size == 1 else np.tile(value, (cells, 1))
     head = re.match(r"List<(\w+)>\s*(\d+)\s*\(", rest)
     if head is None:
-        raise ValueError(f"{name} at {time}: binary or unknown format (need writeFormat ascii)")
+        raise CorruptData(f"{name} at {time}: binary or unknown format (need writeFormat ascii)")
     kind, count = head.group(1), int(head.group(2))
     body = rest[head.end():]
     width = {"scalar": 1, "vector": 3}[kind]
@@ -103,7 +104,7 @@ def box_field(values: NDArray[Real], nx: int, nz: int, ny: int = 1) -> NDArray[R
     A 3D box (``ny > 1``) gives ``(nz, ny, nx[, 3])``.
     """
     if values.shape[0] != nx * ny * nz:
-        raise ValueError(f"field has {values.shape[0]} cells, box has {nx} x {ny} x {nz}")
+        raise CorruptData(f"field has {values.shape[0]} cells, box has {nx} x {ny} x {nz}")
     shape = (nz, nx) if ny == 1 else (nz, ny, nx)
     return values.reshape(shape + values.shape[1:])
 
@@ -137,7 +138,7 @@ def read_cells(case: str | Path, time: float | None = None,
     reader.set_active_time_value(times[-1] if time is None else min(times, key=lambda t: abs(t - time)))
     mesh = reader.read()["internalMesh"]
     if mesh is None:
-        raise ValueError(f"{case}: the reader found no internal mesh")
+        raise CorruptData(f"{case}: the reader found no internal mesh")
     cells = {name: np.asarray(mesh.cell_data[name]) for name in mesh.cell_data}
     cells["C"] = np.asarray(mesh.cell_centers().points)
     return cells
@@ -171,7 +172,7 @@ def write_internal_field(case: str | Path, name: str, values: ArrayLike) -> None
                          f"internalField   nonuniform List<{kind}>\n{len(arr)}\n(\n{rows}\n)\n;",
                          text, count=1, flags=re.M)
     if count != 1:
-        raise ValueError(f"{path}: no internalField entry to replace")
+        raise CorruptData(f"{path}: no internalField entry to replace")
     path.write_text(new)
     logger.debug("wrote %d %s values into %s", len(arr), kind, path)
 

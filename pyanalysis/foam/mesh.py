@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from pyanalysis.errors import CorruptData
+
 __all__ = ["cell_count", "read_labels", "mesh_depth"]
 
 logger = logging.getLogger(__name__)
@@ -29,7 +31,7 @@ def cell_count(case: str | Path) -> int:
     owner = (_mesh(Path(case)) / "owner").read_text()
     match = re.search(r"nCells:\s*(\d+)", owner)
     if match is None:
-        raise ValueError(f"{case}: cannot find nCells in constant/polyMesh/owner")
+        raise CorruptData(f"{case}: cannot find nCells in constant/polyMesh/owner")
     return int(match.group(1))
 
 
@@ -39,7 +41,7 @@ def read_labels(case: str | Path, name: str) -> NDArray[np.int64]:
     text = path.read_text()
     head = _LIST_HEAD.search(text)
     if head is None:
-        raise ValueError(f"{path}: no ASCII label list")
+        raise CorruptData(f"{path}: no ASCII label list")
     count = int(head.group(1))
     return np.array(text[head.end():].split(")", 1)[0].split()[:count], dtype=np.int64)
 
@@ -50,7 +52,7 @@ def mesh_depth(case: str | Path) -> float:
     text = path.read_text()
     head = _LIST_HEAD.search(text)
     if head is None:
-        raise ValueError(f"{path}: no ASCII points")
+        raise CorruptData(f"{path}: no ASCII points")
     body = text[head.end():].replace("(", " ").replace(")", " ").split()
     y = np.array(body[: 3 * int(head.group(1))], dtype=float)[1::3]
     return float(np.ptp(y))

@@ -30,10 +30,10 @@ from pathlib import Path
 from typing import Any
 
 from pyanalysis import jsonout
-from pyanalysis.errors import check_integer, check_positive
+from pyanalysis.errors import CaseFailed, ExecutionFailed, Interrupted, check_integer, check_positive
 from pyanalysis.foam.case import check_case_path, read_parameters
 from pyanalysis.foam.environment import environ_with_foam, require_solver
-from pyanalysis.foam.executors import Execution, ExecutionFailed, Executor, LocalExecutor
+from pyanalysis.foam.executors import Execution, Executor, LocalExecutor
 from pyanalysis.foam.fields import drop_incomplete_write, list_times
 from pyanalysis.foam.logs import (
     LOG_PREFIX,
@@ -47,8 +47,6 @@ from pyanalysis.foam.logs import (
 
 __all__ = [
     "FAILURE_KINDS",
-    "CaseFailed",
-    "RunInterrupted",
     "Run",
     "allrun_command",
     "run_failure",
@@ -72,31 +70,8 @@ _ATTEMPTS = ".allrun.json"
 _AFTER_SOLVER = (SOLVER_LOG, LOG_PREFIX + "reconstructPar")
 
 
-class CaseFailed(RuntimeError):
-    """A step of a case's Allrun failed; ``reason`` says how, in one line.
-
-    Attributes
-    ----------
-    case : Path
-        The case folder.
-    log : Path or None
-        The log of the failed step.
-    reason : str
-        The fatal error as OpenFOAM printed it, Allrun's message, or what is
-        missing.
-    kind : str
-        One of :data:`FAILURE_KINDS`.
-    """
-
-    def __init__(self, case: Path, log: Path | None, reason: str,
-                 kind: str = "fatal error") -> None:
-        self.case, self.log, self.reason, self.kind = case, log, reason, kind
-        where = f" (see {log})" if log else ""
-        super().__init__(f"case {case} failed{where}: {reason}")
 
 
-class RunInterrupted(Exception):
-    """A run was stopped on request (its processes are stopped too)."""
 
 
 @dataclass(frozen=True)
@@ -240,7 +215,7 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
     progress : callable, optional
         Called with the solver time reached, every ``poll`` seconds.
     stop : threading.Event, optional
-        When set, the run is stopped and :class:`RunInterrupted` raised.
+        When set, the run is stopped and :class:`Interrupted` raised.
     poll : float
         Seconds between looks at the run.
 
@@ -258,7 +233,7 @@ def run_case(case: str | Path, processes: int = 1, test: bool = False, *,
     CaseFailed
         With the solver's fatal message, if a step fails; with the batch
         queue's reason (kind ``"scheduler"``) if it refused or stopped the job.
-    RunInterrupted
+    Interrupted
         If ``stop`` was set.
     """
     require_solver()
@@ -318,7 +293,7 @@ def _follow(case: Path, run_dir: Path, execution: Execution, timeout: float | No
     while (code := execution.wait(poll)) is None:
         if stop is not None and stop.is_set():
             execution.cancel()
-            raise RunInterrupted(str(case))
+            raise Interrupted(str(case))
         if timeout is not None and time.monotonic() - started > timeout:
             execution.cancel()
             raise CaseFailed(case, None, f"stopped after {timeout:g} s without an end", "timeout")

@@ -18,7 +18,7 @@ How a job's end is known: its status file (Allrun ended by itself), else
 Slurm's state, from one ``squeue`` of all of this user's jobs every ``poll``
 seconds, or from ``sacct`` for a job that ``squeue`` no longer lists.  A job
 that Slurm ended (:data:`STOPPED`: its time limit, its memory, a cancel, a
-failed node) raises :class:`~pyanalysis.foam.executors.ExecutionFailed` with
+failed node) raises :class:`~pyanalysis.errors.ExecutionFailed` with
 Slurm's state.  A job is never requeued (``--no-requeue``): a case cut short
 continues from its last whole write when the campaign runs again.
 
@@ -44,9 +44,8 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from pyanalysis.errors import ParameterError, check_choice, check_positive
+from pyanalysis.errors import ExecutionFailed, ParameterError, check_choice, check_positive
 from pyanalysis.foam.environment import PROJECT_DIR
-from pyanalysis.foam.executors import ExecutionFailed
 
 __all__ = [
     "JOB_SCRIPT",

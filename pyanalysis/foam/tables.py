@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from pyanalysis.errors import TableError
 from pyanalysis.foam.fields import NUMBER
 
 __all__ = [
-    "TableError",
     "TimeSeries",
     "read_table",
     "read_probes",
@@ -34,8 +34,6 @@ logger = logging.getLogger(__name__)
 _PARENTHESES = re.compile(r"[()]")
 
 
-class TableError(ValueError):
-    """A function-object table that is not a table of numbers (named, with its line)."""
 
 
 @dataclass(frozen=True)

@@ -26,9 +26,8 @@ from typing import Any
 import numpy as np
 
 from pyanalysis import jsonout
-from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
+from pyanalysis.errors import ParameterError, StageFailed, check_choice, check_integer, check_positive
 from pyanalysis.pde.params import BedParameters, Grid
-from pyanalysis.pde.scheme import StageFailed
 from pyanalysis.pde.stability import pde_stability, settled_state
 from pyanalysis.theory.floquet import floquet_peak
 from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q

@@ -45,12 +45,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 
-from pyanalysis.errors import ParameterError, check_integer
+from pyanalysis.errors import ParameterError, StageFailed, check_integer
 from pyanalysis.pde.params import BedParameters, Grid
 
 __all__ = [
     "TRBDF2_GAMMA",
-    "StageFailed",
     "Derivatives",
     "right_hand_side",
     "derivatives",
@@ -73,14 +72,6 @@ _NEWTON_TOLERANCE = 1e-12
 _NEWTON_ITERATIONS = 20
 
 
-class StageFailed(ParameterError):
-    """A step's stage equations did not converge: the grid is too coarse for the state."""
-
-    def __init__(self, nz: int, steps: int, t: float, reason: str) -> None:
-        super().__init__("grid", f"{nz} cells, {steps} steps a period",
-                         "more steps a period or more cells (a larger fineness)",
-                         f"{reason} at t = {t:.6g}")
-        self.nz, self.steps = nz, steps
 
 
 def _split(y: Array, nz: int) -> tuple[Array, Array]:

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from casetools import replace_in
 
-from pyanalysis.foam import CaseFailed, list_times, make_case, run_case, write_internal_field
+from pyanalysis.errors import CaseFailed
+from pyanalysis.foam import list_times, make_case, run_case, write_internal_field
 
 SMALL = dict(nx=8, nz=8, periods=1, averageFrom=0.5, writeEvery=0.5)
 

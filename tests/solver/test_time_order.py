@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from casetools import continue_run, replace_in, switch_off_gravity
 
-from pyanalysis.foam import CaseFailed, list_times, make_case, read_field, run_case, write_internal_field
+from pyanalysis.errors import CaseFailed
+from pyanalysis.foam import list_times, make_case, read_field, run_case, write_internal_field
 
 H = 10.0
 NZ = 32
