@@ -37,7 +37,7 @@ from pyanalysis.campaign import (
     run_campaign,
     run_onset_search,
 )
-from pyanalysis.campaign.plan import parse_mesh, parse_value, parse_values
+from pyanalysis.campaign.plan import parse_mesh, parse_range, parse_value, parse_values
 from pyanalysis.measures.sweep import measure_case
 
 logger = logging.getLogger(__name__)
@@ -73,12 +73,12 @@ def main() -> None:
     args = parser.parse_args()
     logging.basicConfig(level=logging.WARNING)
 
-    low, high = (float(v) for v in args.gamma_range.split(":"))
+    low, high = parse_range("--range", args.gamma_range)
     settings = {name: parse_value(value) for name, _, value in
                 (item.partition("=") for item in args.set)}
     fixed = case_settings(periods=args.periods, mesh=parse_mesh(args.mesh),
                           settings=settings | {"sideWalls": args.sides})
-    seed = Seed()
+    seed = Seed(amplitude=1e-3)
     if args.out.exists():
         shutil.rmtree(args.out)
 
@@ -96,7 +96,7 @@ def main() -> None:
     for workers in (1, 2):
         t0 = time.perf_counter()
         result = run_onset_search(fixed, seed, low, high, args.tol,
-                                  args.out / f"bisection-{workers}", workers=workers)
+                                  args.out / f"bisection-{workers}", workers=workers, initial=3)
         searches[workers] = result | {"wall_time_s": time.perf_counter() - t0}
 
     # Parallel efficiency: the same four cases, one and two at a time.

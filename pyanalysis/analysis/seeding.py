@@ -46,7 +46,8 @@ class Seed:
         keeps it positive.  ``U``: a divergence-free roll (or field) of peak
         speed ``amplitude`` whose stream function has the shape ``f``.
     amplitude : float
-        Size of the perturbation (> 0).
+        Size of the perturbation (> 0); the default 1e-2 leaves two decades
+        above the solver's asymmetry floor.
     shape : str
         One of :data:`SEED_SHAPES`.
     m : int
@@ -59,7 +60,7 @@ class Seed:
     """
 
     field: str = "rho"
-    amplitude: float = 1e-3
+    amplitude: float = 1e-2
     shape: str = "antisymmetric"
     m: int = 1
     q: float = 0.0

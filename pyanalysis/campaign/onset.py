@@ -22,17 +22,20 @@ from pyanalysis.analysis.seeding import Seed
 from pyanalysis.campaign.lock import campaign_lock
 from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, plan_cases
 from pyanalysis.campaign.run import run_campaign
+from pyanalysis.campaign.sweep import DEFAULT_SIDES, check_onset_search
 from pyanalysis.errors import ParameterError, check_integer
 from pyanalysis.foam.case import check_case_path
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.measures.sweep import measure_case
 
-__all__ = ["ONSET_FILE", "growth_exponent", "run_onset_search"]
+__all__ = ["ONSET_FILE", "INITIAL_POINTS", "growth_exponent", "run_onset_search"]
 
 logger = logging.getLogger(__name__)
 
 #: The result of an onset search, in its folder.
 ONSET_FILE = "onset.json"
+#: Points of the bracketing grid, ends included.
+INITIAL_POINTS = 5
 
 
 def growth_exponent(row: Mapping[str, Any] | None) -> float:
@@ -44,9 +47,9 @@ def growth_exponent(row: Mapping[str, Any] | None) -> float:
     return float(exponent)
 
 
-def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: float,
+def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, high: float,
                      tolerance: float, out: str | Path, workers: int = 1, processes: int = 1,
-                     initial: int = 3, progress: bool = False, remeasure: bool = False,
+                     initial: int = INITIAL_POINTS, progress: bool = False, remeasure: bool = False,
                      max_cases: int = MAX_CASES, max_cells: int = MAX_CELLS,
                      executor: Executor | None = None) -> dict[str, Any]:
     """Bracket and bisect the Gamma at which the seeded mode's growth exponent turns positive.
@@ -62,9 +65,12 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
     ------
     ParameterError
         Before anything is written, for a search whose first round alone
-        exceeds ``max_cases`` cases, cases that the executor cannot run, or
+        exceeds ``max_cases`` cases, cases that the executor cannot run,
+        what :func:`~pyanalysis.campaign.sweep.check_onset_search` refuses, or
         any bad parameter.
     """
+    check_onset_search(fixed, [fixed.get("sideWalls", DEFAULT_SIDES)], seed)
+    assert seed is not None  # refused above
     initial = check_integer("initial", initial, 2)
     if initial > max_cases:
         raise ParameterError("initial", initial, f"at most max_cases = {max_cases}",

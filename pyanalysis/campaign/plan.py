@@ -29,6 +29,7 @@ __all__ = [
     "CaseSpec",
     "parse_value",
     "parse_values",
+    "parse_range",
     "parse_mesh",
     "case_name",
     "run_length",
@@ -124,6 +125,15 @@ def parse_values(name: str, text: str,
         raise ParameterError(name, text, f"at most {max_count} values",
                              "raise the limit on cases to run more")
     return values
+
+
+def parse_range(name: str, text: str) -> tuple[float, float]:
+    """A range of values ``LOW:HIGH`` as two floats (their order is the caller's to check)."""
+    try:
+        low, high = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise ParameterError(name, text, "LOW:HIGH, two numbers") from None
+    return low, high
 
 
 def parse_mesh(text: str) -> tuple[int, int]:

@@ -25,23 +25,25 @@ import argparse
 import logging
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pyanalysis.cli.options import add_executor_options, cancel_folders, executor_from, folder
 from pyanalysis.errors import ParameterError
+
+if TYPE_CHECKING:
+    from pyanalysis.analysis.seeding import Seed
 
 __all__ = ["add_parser"]
 
 logger = logging.getLogger(__name__)
 
-#: The side walls of a sweep that names none.
-DEFAULT_SIDES = "noSlip"
-
-
 def _common(parser: argparse.ArgumentParser) -> None:
     """Options shared by sweep and onset: what each case is."""
-    from pyanalysis.analysis.seeding import SEED_FIELDS, SEED_SHAPES
+    from pyanalysis.analysis.seeding import SEED_FIELDS, SEED_SHAPES, Seed
     from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS
+    from pyanalysis.campaign.sweep import DEFAULT_SIDES
+
+    seed = Seed()
 
     parser.add_argument("--sides", default=None,
                         help="side walls, comma-separated: noSlip, slip, cyclic "
@@ -55,16 +57,17 @@ def _common(parser: argparse.ArgumentParser) -> None:
                         help="numerical preset of pyanalysis.foam.presets (fast | balanced | accurate)")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="set a caseParameters entry in every case (repeatable)")
-    parser.add_argument("--seed-field", default="rho", choices=SEED_FIELDS,
-                        help="field that carries the initial perturbation (default rho)")
-    parser.add_argument("--seed-amplitude", type=float, default=1e-2,
-                        help="perturbation size (relative for rho; default 1e-2, which "
-                             "leaves two decades above the solver's asymmetry floor)")
-    parser.add_argument("--seed-shape", default="antisymmetric", choices=SEED_SHAPES,
-                        help="antisymmetric: random, odd about x = L/2 (default); "
-                             "mode: cos(m pi x/L) times the vertical shape")
-    parser.add_argument("--seed-m", type=int, default=1, help="horizontal mode of --seed-shape mode")
-    parser.add_argument("--seed-q", type=float, default=0.0,
+    parser.add_argument("--seed-field", default=seed.field, choices=SEED_FIELDS,
+                        help=f"field that carries the initial perturbation (default {seed.field})")
+    parser.add_argument("--seed-amplitude", type=float, default=seed.amplitude,
+                        help=f"perturbation size (relative for rho; default {seed.amplitude:g}, "
+                             "which leaves two decades above the solver's asymmetry floor)")
+    parser.add_argument("--seed-shape", default=seed.shape, choices=SEED_SHAPES,
+                        help="antisymmetric: random, odd about x = L/2; mode: cos(m pi x/L) "
+                             f"times the vertical shape (default {seed.shape})")
+    parser.add_argument("--seed-m", type=int, default=seed.m,
+                        help="horizontal mode of --seed-shape mode")
+    parser.add_argument("--seed-q", type=float, default=seed.q,
                         help="vertical wavenumber of the seed (0: uniform rho, one roll in U)")
     parser.add_argument("--no-seed", action="store_true", help="start from the uniform state")
     parser.add_argument("--workers", type=int, default=None,
@@ -84,6 +87,8 @@ def _common(parser: argparse.ArgumentParser) -> None:
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``sweep``, ``onset`` and ``report`` commands."""
+    from pyanalysis.campaign.onset import INITIAL_POINTS
+
     p = subparsers.add_parser("sweep", help="run a grid of cases (Gamma, side walls, mesh, ...)",
                               description="Make and run one case per point of the grid, "
                                           "resumably; results table in --out.")
@@ -102,8 +107,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--tol", type=float, default=0.01, help="half-width of the answer (default 0.01)")
     p.add_argument("--remeasure", action="store_true",
                    help="measure the cases run before again from their files")
-    p.add_argument("--initial", type=int, default=5,
-                   help="points of the bracketing grid, ends included (default 5)")
+    p.add_argument("--initial", type=int, default=INITIAL_POINTS,
+                   help=f"points of the bracketing grid, ends included (default {INITIAL_POINTS})")
     _common(p)
     p.set_defaults(func=_cmd_onset)
 
@@ -116,7 +121,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.set_defaults(func=_cmd_report)
 
 
-def _seed(args: argparse.Namespace) -> Any:
+def _seed(args: argparse.Namespace) -> Seed | None:
     """The :class:`pyanalysis.analysis.seeding.Seed` the options ask for, or None."""
     from pyanalysis.analysis.seeding import Seed
 
@@ -152,6 +157,7 @@ def _settings(args: argparse.Namespace) -> dict[str, Any]:
 def _sides(args: argparse.Namespace, fixed: dict[str, Any]) -> list[Any]:
     """The side walls that --sides (or a --set sideWalls) asks for."""
     from pyanalysis.campaign.plan import parse_values
+    from pyanalysis.campaign.sweep import DEFAULT_SIDES
 
     if args.sides is not None and "sideWalls" in fixed:
         raise ParameterError("--set sideWalls", fixed["sideWalls"], "either --sides or --set",
@@ -161,28 +167,14 @@ def _sides(args: argparse.Namespace, fixed: dict[str, Any]) -> list[Any]:
     return parse_values("--sides", args.sides)
 
 
-def _check_seed_sides(seed: Any, sides: list[Any]) -> None:
-    if seed is not None and seed.shape == "mode" and seed.m % 2 and "cyclic" in sides:
-        raise ParameterError("--seed-m", seed.m, "an even mode with cyclic sides",
-                             "cos(m pi x/L) fits a periodic box only for even m")
-
-
-def _check_two_d(fixed: dict[str, Any]) -> None:
-    if fixed.get("box", "twoD") != "twoD":
-        raise ParameterError("box", fixed["box"], "twoD",
-                             "a sweep's measures (stream function, probe line) read a 2D box")
-
-
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from pyanalysis.campaign.plan import parse_values, plan_cases
-    from pyanalysis.campaign.run import run_campaign
-    from pyanalysis.measures.sweep import measure_case
+    from pyanalysis.campaign.plan import parse_values
+    from pyanalysis.campaign.sweep import run_sweep
 
     executor = executor_from(args)
     if args.cancel:
         return cancel_folders([args.out], executor)
     fixed = _settings(args)
-    _check_two_d(fixed)
     varied: dict[str, list[Any]] = {}
     if args.gamma is not None:
         varied["Gamma"] = parse_values("Gamma", args.gamma, args.max_cases)
@@ -196,16 +188,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     else:
         varied["sideWalls"] = _sides(args, fixed)
     seed = _seed(args)
-    _check_seed_sides(seed, varied["sideWalls"])
-    specs = plan_cases(varied, fixed, seed, max_cases=args.max_cases, max_cells=args.max_cells)
-    summary = run_campaign(specs, args.out, measure_case, workers=args.workers,
-                           processes=args.processes, executor=executor,
-                           progress=sys.stderr.isatty(),
-                           description={"varied": varied, "fixed": fixed,
-                                        "seed": seed.as_dict() if seed else None,
-                                        "preset": args.preset},
-                           remeasure=args.remeasure, max_cases=args.max_cases,
-                           max_cells=args.max_cells)
+    summary = run_sweep(varied, args.out, fixed, seed, workers=args.workers,
+                        processes=args.processes, executor=executor, progress=sys.stderr.isatty(),
+                        description={"varied": varied, "fixed": fixed,
+                                     "seed": seed.as_dict() if seed else None,
+                                     "preset": args.preset},
+                        remeasure=args.remeasure, max_cases=args.max_cases,
+                        max_cells=args.max_cells)
     for name in summary.failed:
         print(f"failed: {name}: {summary.rows[name].get('reason')}")
     print(f"sweep {summary.line}")
@@ -216,24 +205,18 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_onset(args: argparse.Namespace) -> int:
     from pyanalysis.campaign.onset import run_onset_search
+    from pyanalysis.campaign.plan import parse_range
+    from pyanalysis.campaign.sweep import check_onset_search
 
     executor = executor_from(args)
     fixed = _settings(args)
     sides = _sides(args, fixed)
     if args.cancel:
         return cancel_folders([Path(args.out) / str(side) for side in sides], executor)
-    try:
-        low, high = (float(v) for v in args.gamma_range.split(":"))
-    except ValueError:
-        raise ParameterError("--range", args.gamma_range, "LOW:HIGH, two numbers") from None
-    _check_two_d(fixed)
-    if "Gamma" in fixed:
-        raise ParameterError("--set Gamma", fixed["Gamma"], "no Gamma", "the search sets Gamma")
+    low, high = parse_range("--range", args.gamma_range)
     seed = _seed(args)
-    if seed is None:
-        raise ParameterError("--no-seed", True, "a seeded run",
-                             "the onset is found from the growth of a seeded perturbation")
-    _check_seed_sides(seed, sides)
+    # Every side's search is refused before the first one runs.
+    check_onset_search(fixed, sides, seed)
     workers = 1 if args.workers is None else args.workers
     status = 0
     for side in sides:

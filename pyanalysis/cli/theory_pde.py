@@ -11,7 +11,6 @@ changes sign, and maps of it over the drive and one more parameter
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import math
 import sys
@@ -101,20 +100,10 @@ def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
 
 
 def _cmd_levels(args: argparse.Namespace) -> int:
-    from pyanalysis import jsonout
-    from pyanalysis.pde.maps import theory_levels
+    from pyanalysis.pde.maps import LEVELS_FILE, read_map, write_levels
     from pyanalysis.reports.pde import plot_levels
 
-    try:
-        table = json.loads(args.map_file.read_text())
-    except (OSError, ValueError) as exc:
-        raise ParameterError("map", str(args.map_file), "a map_<axis>.json written by pde-map",
-                             str(exc)) from None
-    rows = theory_levels(table, args.value, _modes(args.modes))
-    args.out.mkdir(parents=True, exist_ok=True)
-    jsonout.write(args.out / "levels.json", {"axis": table["axis"], "value": args.value,
-                                             "base": table["base"],
-                                             "fineness": table["fineness"], "rows": rows})
+    rows = write_levels(args.out, read_map(args.map_file), args.value, _modes(args.modes))["rows"]
     figure = plot_levels(rows, args.out / "levels.png")
 
     def cell(v: float | None) -> str:
@@ -126,7 +115,7 @@ def _cmd_levels(args: argparse.Namespace) -> int:
         print(f"{r['gamma']:<6g} " + "  ".join(
             f"{cell(r[m]['averaged']):>9} {cell(r[m]['eq9']):>9} {cell(r[m]['pde']):>9}    "
             for m in r if m != "gamma"))
-    print(f"wrote {args.out / 'levels.json'} and {figure}")
+    print(f"wrote {args.out / LEVELS_FILE} and {figure}")
     return 0
 
 
@@ -188,12 +177,10 @@ def _cmd_pde(args: argparse.Namespace) -> int:
 
 
 def _cmd_onset(args: argparse.Namespace) -> int:
+    from pyanalysis.campaign.plan import parse_range
     from pyanalysis.pde.stability import pde_onset
 
-    try:
-        low, high = (float(v) for v in args.gamma_range.split(":"))
-    except ValueError:
-        raise ParameterError("range", args.gamma_range, "LOW:HIGH, two numbers") from None
+    low, high = parse_range("range", args.gamma_range)
     result = pde_onset(_bed(args), _modes(args.modes), low, high, args.tol, args.scan, args.L,
                        args.sides, args.fineness,
                        progress=lambda g, e, m: logger.info("Gamma %.4g: %.5f (m = %d)", g, e, m))

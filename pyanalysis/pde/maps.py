@@ -32,13 +32,15 @@ from pyanalysis.pde.stability import pde_stability, settled_state
 from pyanalysis.theory.floquet import floquet_peak
 from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q
 
-__all__ = ["AXES", "column", "crossing", "stability_map", "largest_exponent", "exponent_grid",
-           "theory_levels"]
+__all__ = ["AXES", "LEVELS_FILE", "column", "crossing", "stability_map", "largest_exponent",
+           "exponent_grid", "theory_levels", "read_map", "write_levels"]
 
 logger = logging.getLogger(__name__)
 
 #: Parameters a map can run along, besides the drive.
 AXES = ("H", "T", "R", "b", "chi")
+#: One column of a map beside the paper's theories (:func:`write_levels`).
+LEVELS_FILE = "levels.json"
 
 #: Times a column's step is halved where a drive's stages fail: a landing
 #: that outpaces the step (at T = 3, Gamma = 2 the state reaches Mach 3.7
@@ -261,3 +263,38 @@ def theory_levels(table: dict[str, Any], value: float,
                 "pde": p["exponents"][str(m)]}
         rows.append(row)
     return rows
+
+
+def read_map(path: str | Path) -> dict[str, Any]:
+    """The table that :func:`stability_map` wrote to ``path`` (a ``map_<axis>.json``).
+
+    Raises
+    ------
+    ParameterError
+        For a file that cannot be read as JSON.
+    """
+    try:
+        table: dict[str, Any] = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise ParameterError("map", str(path), "a map_<axis>.json written by pde-map",
+                             str(exc)) from None
+    return table
+
+
+def write_levels(out: str | Path, table: dict[str, Any], value: float,
+                 modes: Sequence[int] = (1, 2)) -> dict[str, Any]:
+    """:func:`theory_levels` of one column of a map, written to ``out/levels.json``.
+
+    Returns
+    -------
+    dict
+        What the file holds: the map's axis and base, the column's value and
+        its rows.
+    """
+    rows = theory_levels(table, value, modes)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    levels = {"axis": table["axis"], "value": value, "base": table["base"],
+              "fineness": table["fineness"], "rows": rows}
+    jsonout.write(out / LEVELS_FILE, levels)
+    return levels

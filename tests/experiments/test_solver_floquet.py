@@ -34,7 +34,7 @@ def test_leading_odd_multiplier_matches_the_seeded_decay(tmp_path: Path) -> None
 
     specs = plan_cases({"Gamma": [BOX["Gamma"]]},
                        {k: v for k, v in BOX.items() if k != "Gamma"}
-                       | {"periods": 40, "writeEvery": 5, "averageFrom": 15}, Seed())
+                       | {"periods": 40, "writeEvery": 5, "averageFrom": 15}, Seed(amplitude=1e-3))
     row = run_campaign(specs, tmp_path / "seeded", measure_case, progress=False).rows[specs[0].name]
     seeded = row["measures"]
     assert seeded["growth_stderr"] < 1e-3
