@@ -1,11 +1,32 @@
 """pyanalysis: cases, sweeps and the linear theory of granular convection.
 
 The model is that of Hayakawa, Yue & Hong, Phys. Rev. Lett. 75, 2328 (1995),
-in units ``g = omega = 1``.  The top level re-exports the small typed API of
-the linear theory, the unit conversion and the error hierarchy; importing
-it needs neither OpenFOAM nor matplotlib.
+in units ``g = omega = 1``.  The names here are the ones a script needs:
+
+- a case: :class:`CaseParameters` (the checked ``caseParameters``),
+  :func:`make_case`, :func:`run_case`, :func:`measure_case`;
+- many cases: :class:`Seed`, :func:`case_settings`, :func:`run_sweep`,
+  :func:`run_onset_search`, :func:`read_results`;
+- the full equations' linear stability: :class:`BedParameters`,
+  :class:`Grid`, :func:`pde_stability`, :func:`pde_onset`;
+- the paper's theory: :func:`bounce`, :class:`ModelParameters`,
+  :func:`sigma_eff`, :func:`onset`, :func:`floquet_exponent`, ...;
+- physical units: :func:`to_dimensionless`, :func:`to_physical`;
+- the errors (:mod:`pyanalysis.errors`), each with the command line's exit status.
+
+Importing it needs neither OpenFOAM nor matplotlib; running a case needs
+``./Allwmake``.  ``examples/first_sweep.py`` is a whole script:
+
+>>> import pyanalysis as pa
+>>> settings = pa.case_settings(mesh=(16, 16), periods=8)
+>>> summary = pa.run_sweep({"Gamma": [1.0, 1.2]}, "runs/first_sweep", settings)  # doctest: +SKIP
 """
 
+from pyanalysis.analysis.seeding import Seed
+from pyanalysis.campaign.onset import run_onset_search
+from pyanalysis.campaign.plan import case_settings
+from pyanalysis.campaign.results import read_results
+from pyanalysis.campaign.sweep import run_sweep
 from pyanalysis.errors import (
     CaseFailed,
     CorruptData,
@@ -16,6 +37,12 @@ from pyanalysis.errors import (
     PyanalysisError,
     RunFailed,
 )
+from pyanalysis.foam.case import make_case
+from pyanalysis.foam.parameters import CaseParameters
+from pyanalysis.foam.runner import run_case
+from pyanalysis.measures.sweep import measure_case
+from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.stability import pde_onset, pde_stability
 from pyanalysis.theory import (
     GAMMA_MAX,
     Bounce,
@@ -33,14 +60,23 @@ from pyanalysis.theory import (
 from pyanalysis.units import DimensionlessSetup, PhysicalSetup, to_dimensionless, to_physical
 
 __all__ = [
-    "PyanalysisError",
-    "ParameterError",
-    "CorruptData",
-    "FolderBusy",
-    "RunFailed",
-    "FoamNotBuilt",
-    "CaseFailed",
-    "Interrupted",
+    # a case
+    "CaseParameters",
+    "make_case",
+    "run_case",
+    "measure_case",
+    # many cases
+    "Seed",
+    "case_settings",
+    "run_sweep",
+    "run_onset_search",
+    "read_results",
+    # the full equations' linear stability
+    "BedParameters",
+    "Grid",
+    "pde_stability",
+    "pde_onset",
+    # the paper's theory
     "GAMMA_MAX",
     "Bounce",
     "bounce",
@@ -53,8 +89,18 @@ __all__ = [
     "OnsetResult",
     "onset",
     "onset_over_modes",
+    # physical units
     "PhysicalSetup",
     "DimensionlessSetup",
     "to_dimensionless",
     "to_physical",
+    # errors
+    "PyanalysisError",
+    "ParameterError",
+    "CorruptData",
+    "FolderBusy",
+    "RunFailed",
+    "FoamNotBuilt",
+    "CaseFailed",
+    "Interrupted",
 ]
