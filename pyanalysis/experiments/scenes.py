@@ -4,7 +4,8 @@ A scene is a folder under ``cases/`` that holds only its ``caseParameters``
 and scripts; its ``Allrun`` copies the template's dictionaries in.  A run
 goes through :func:`pyanalysis.foam.runner.run_case` (the scene's own
 folder, or its ``-test`` run), or is a fresh case made from the scene's
-physics with a preset's numerics; :mod:`pyanalysis.measures.scene` measures it.
+physics with a preset's numerics; :func:`measure_scenes` measures the runs
+(:mod:`pyanalysis.measures.scene`) for the report to draw.
 """
 
 from __future__ import annotations
@@ -12,17 +13,19 @@ from __future__ import annotations
 import logging
 import shutil
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 from tqdm import tqdm
 
-from pyanalysis.errors import check_choice
+from pyanalysis.errors import ParameterError, check_choice
 from pyanalysis.foam.case import make_case, read_parameters
 from pyanalysis.foam.environment import PROJECT_DIR
 from pyanalysis.foam.presets import preset_parameters
 from pyanalysis.foam.runner import Run, clean_case, run_case
+from pyanalysis.measures.scene import SceneMeasures, measure_scene
 
-__all__ = ["SCENES", "TEST_PERIODS", "scene_dir", "run_scene", "run_preset_scene"]
+__all__ = ["SCENES", "TEST_PERIODS", "scene_dir", "run_scene", "run_preset_scene", "measure_scenes"]
 
 logger = logging.getLogger(__name__)
 
@@ -115,3 +118,25 @@ def run_preset_scene(scene: str, preset: str, processes: int = 1) -> Run:
     logger.info("running %s with preset %s (%d x %d cells) in %s", scene, preset,
                 numerics["nx"], numerics["nz"], case)
     return run_case(case, processes=processes)
+
+
+def measure_scenes(names: Sequence[str], test: bool = False,
+                   preset: str | None = None) -> dict[str, SceneMeasures]:
+    """The measures of each scene's run (:func:`pyanalysis.measures.scene.measure_scene`).
+
+    ``test`` measures the ``-test`` runs, ``preset`` the runs with that
+    preset's numerics (``scene run --preset``).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown scene or one that has not been run, before any is measured.
+    """
+    sub = "test" if test else preset
+    run_dirs = {name: scene_dir(name) / sub if sub else scene_dir(name) for name in names}
+    for name, run_dir in run_dirs.items():
+        if not (run_dir / "postProcessing").is_dir():
+            command = (f"python -m pyanalysis scene run {name}" + (" --test" if test else "")
+                       + (f" --preset {preset}" if preset else ""))
+            raise ParameterError("NAME", name, "a scene that has been run", f"run '{command}' first")
+    return {name: measure_scene(run_dir, name) for name, run_dir in run_dirs.items()}

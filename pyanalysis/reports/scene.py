@@ -1,6 +1,7 @@
 """The scenes' report: the paper's Fig. 2a (probe signal) and 2b (mean flow), and summary.json.
 
-Every number comes from :mod:`pyanalysis.measures.scene`.  Matplotlib runs
+Every number comes from :mod:`pyanalysis.measures.scene`, through
+:func:`pyanalysis.experiments.scenes.measure_scenes`; this module draws.  Matplotlib runs
 with the non-interactive Agg backend, so no display is needed.
 """
 
@@ -17,11 +18,10 @@ matplotlib.use("Agg")  # before pyplot is imported: no display is needed
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pyanalysis.errors import ParameterError
-from pyanalysis.experiments.scenes import scene_dir
+from pyanalysis.experiments.scenes import measure_scenes
 from pyanalysis.jsonout import output_folder
 from pyanalysis.jsonout import write as write_json
-from pyanalysis.measures.scene import SceneMeasures, measure_scene
+from pyanalysis.measures.scene import SceneMeasures
 
 __all__ = ["FIGURES", "plot_probe", "plot_mean_flow", "write_report"]
 
@@ -136,7 +136,9 @@ def plot_mean_flow(path: str | Path, measures: SceneMeasures, arrows: int = 16) 
 
 def write_report(out: Path, names: list[str], test: bool = False,
                  preset: str | None = None) -> dict[str, Any]:
-    """Measure each scene's run, write its two figures and ``out/summary.json``.
+    """Each scene's two figures and ``out/summary.json``, from its measured run.
+
+    The measures come from :func:`pyanalysis.experiments.scenes.measure_scenes`.
 
     ``test`` reports the ``-test`` runs, ``preset`` the runs with that
     preset's numerics (``scene run --preset``).
@@ -152,17 +154,10 @@ def write_report(out: Path, names: list[str], test: bool = False,
         For an unknown scene, one that has not been run, or an output folder
         that cannot be written.
     """
-    sub = "test" if test else preset
-    run_dirs = {name: scene_dir(name) / sub if sub else scene_dir(name) for name in names}
-    for name, run_dir in run_dirs.items():
-        if not (run_dir / "postProcessing").is_dir():
-            command = (f"python -m pyanalysis scene run {name}" + (" --test" if test else "")
-                       + (f" --preset {preset}" if preset else ""))
-            raise ParameterError("NAME", name, "a scene that has been run", f"run '{command}' first")
+    measured = measure_scenes(names, test, preset)
     output_folder(out, "out")
     summary: dict[str, Any] = {}
-    for name, run_dir in run_dirs.items():
-        measures = measure_scene(run_dir, name)
+    for name, measures in measured.items():
         probe_png, flow_png = FIGURES[name]
         plot_probe(out / probe_png, measures)
         plot_mean_flow(out / flow_png, measures)

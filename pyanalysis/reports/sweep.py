@@ -33,8 +33,9 @@ from pyanalysis.campaign.onset import ONSET_FILE
 from pyanalysis.campaign.results import RESULTS, manifest_path, read_results
 from pyanalysis.continuum import sound_speed
 from pyanalysis.errors import ParameterError, check_integer
+from pyanalysis.experiments.animation import run_period
 from pyanalysis.jsonout import write_text
-from pyanalysis.reports.animation import animate_case
+from pyanalysis.reports.animation import draw_period
 from pyanalysis.reports.sweep_figures import (
     PAPER_GAMMA_C,
     plot_amplitude,
@@ -222,7 +223,8 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
         first = next(iter(sides.values()))
         chosen = rundir / animate if animate else Path(first[-1]["case"])
         try:
-            gif = animate_case(chosen, rundir / "animation.gif", frames)
+            gif = draw_period(run_period(chosen, rundir / "animation", frames),
+                              rundir / "animation.gif")
         except Exception as exc:  # the report is still worth writing without it
             logger.warning("no animation of %s: %s", chosen, exc)
 
