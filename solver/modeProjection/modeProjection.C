@@ -67,16 +67,16 @@ void Foam::functionObjects::modeProjection::writeFileHeader(Ostream& os)
 }
 
 
-void Foam::functionObjects::modeProjection::writeProjections
+void Foam::functionObjects::modeProjection::project
 (
-    const scalarField& values
-)
+    const scalarField& values,
+    DynamicList<scalar>& row
+) const
 {
     for (label m = 0; m < modes_; ++m)
     {
-        file()
-            << token::TAB << gSum(cosWeights_[m]*values)
-            << token::TAB << gSum(sinWeights_[m]*values);
+        row.append(gSum(cosWeights_[m]*values));
+        row.append(gSum(sinWeights_[m]*values));
     }
 }
 
@@ -113,6 +113,14 @@ bool Foam::functionObjects::modeProjection::read(const dictionary& dict)
             << "modes = " << modes_ << " is out of range: allowed modes >= 1"
             << exit(FatalIOError);
     }
+    // The weights hold the cell centres and volumes of this one mesh
+    if (mesh_.dynamic() || mesh_.moving())
+    {
+        FatalIOErrorInFunction(dict)
+            << "mesh " << mesh_.name() << " is dynamic or moving: "
+            << typeName << " needs a static mesh"
+            << exit(FatalIOError);
+    }
     calcWeights();
 
     return true;
@@ -127,20 +135,16 @@ bool Foam::functionObjects::modeProjection::execute()
 
 bool Foam::functionObjects::modeProjection::write()
 {
-    if (!writtenHeader_)
-    {
-        writeFileHeader(file());
-        writtenHeader_ = true;
-    }
-    writeCurrentTime(file());
-
+    // Every rank sums its cells (gSum is collective); the master writes
+    DynamicList<scalar> row;
     for (const word& fieldName : fieldNames_)
     {
         if (mesh_.foundObject<volScalarField>(fieldName))
         {
-            writeProjections
+            project
             (
-                mesh_.lookupObject<volScalarField>(fieldName).primitiveField()
+                mesh_.lookupObject<volScalarField>(fieldName).primitiveField(),
+                row
             );
         }
         else if (mesh_.foundObject<volVectorField>(fieldName))
@@ -149,7 +153,7 @@ bool Foam::functionObjects::modeProjection::write()
                 mesh_.lookupObject<volVectorField>(fieldName).primitiveField();
             for (direction d = 0; d < vector::nComponents; ++d)
             {
-                writeProjections(values.component(d));
+                project(values.component(d), row);
             }
         }
         else
@@ -159,7 +163,21 @@ bool Foam::functionObjects::modeProjection::write()
                 << exit(FatalError);
         }
     }
-    file()<< endl;
+
+    if (Pstream::master())
+    {
+        if (!writtenHeader_)
+        {
+            writeFileHeader(file());
+            writtenHeader_ = true;
+        }
+        writeCurrentTime(file());
+        for (const scalar value : row)
+        {
+            file()<< token::TAB << value;
+        }
+        file()<< endl;
+    }
 
     return true;
 }

@@ -18,9 +18,12 @@ Description
     no-slip sides, c_m of rho is mode m of the density (cos m pi x/L);
     with periodic sides only even m fit the box, and the mode's amplitude
     is the modulus of (c_m, s_m).  Vector fields are projected component
-    by component.
+    by component.  The weights are built once from the cell centres and
+    volumes, so a moving or otherwise dynamic mesh is refused.  In parallel
+    every rank sums its cells and the master alone writes.
 
 Usage
+    Example of function object specification:
     \verbatim
     modeProjection
     {
@@ -33,8 +36,25 @@ Usage
     }
     \endverbatim
 
-    Writes postProcessing/<name>/<startTime>/modeProjection.dat: the time,
+    Where the entries comprise:
+    \table
+        Property     | Description                          | Required | Default value
+        type         | type name: modeProjection            | yes      |
+        libs         | the library: (modeProjection)        | yes      |
+        fields       | scalar and vector fields to project  | yes      |
+        modes        | highest mode number m, at least 1    | yes      |
+        writeControl | when to write (timeStep: every step) | no       | timeStep
+        writeInterval | steps between writes                | no       | 1
+        writePrecision | digits of the values written       | no       | the run's
+    \endtable
+
+    Output data is written to the file
+    postProcessing/\<name\>/\<startTime\>/modeProjection.dat: the time,
     then c_m and s_m of each field (component) for m = 1 ... modes.
+
+See also
+    Foam::functionObjects::fvMeshFunctionObject
+    Foam::functionObjects::writeFile
 
 SourceFiles
     modeProjection.C
@@ -47,6 +67,7 @@ SourceFiles
 #include "fvMeshFunctionObject.H"
 #include "writeFile.H"
 #include "volFieldsFwd.H"
+#include "DynamicList.H"
 
 namespace Foam
 {
@@ -80,8 +101,8 @@ class modeProjection
         //- The column names of the file
         void writeFileHeader(Ostream& os);
 
-        //- Write the projections of one component
-        void writeProjections(const scalarField& values);
+        //- Append the projections of one component to a row (collective)
+        void project(const scalarField& values, DynamicList<scalar>& row) const;
 
 
 public:
