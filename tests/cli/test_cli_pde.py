@@ -25,6 +25,7 @@ def test_pde_prints_the_base_state_and_the_modes(capsys: pytest.CaptureFixture[s
         assert lead["kind"] in ("real positive", "real negative", "complex")
 
 
+@pytest.mark.heavy
 def test_pde_onset_says_when_the_sign_does_not_change(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["theory", "pde-onset", "--range", "1.1:1.3", "--scan", "2", *COARSE]) == 0
     out = capsys.readouterr().out
@@ -32,6 +33,7 @@ def test_pde_onset_says_when_the_sign_does_not_change(capsys: pytest.CaptureFixt
                           "stays negative")
 
 
+@pytest.mark.heavy
 def test_pde_map_writes_its_table_and_figure(tmp_path: Path,
                                              capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["theory", "pde-map", "--axis", "H", "--values", "5", "--gamma", "1.2,1.4",

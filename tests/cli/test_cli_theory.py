@@ -58,6 +58,7 @@ def test_bad_input_is_one_line_exit_2(args, name):
     assert out.stdout == ""
 
 
+@pytest.mark.heavy
 def test_all_writes_outputs(tmp_path):
     out = run("all", "--out", str(tmp_path / "theory"), "--methods", "averaged")
     assert out.returncode == 0, out.stderr

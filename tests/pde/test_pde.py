@@ -90,6 +90,7 @@ def test_the_linear_map_is_the_derivative_of_the_period_map() -> None:
     assert remainders[2] < 1e-4 * 1e-5 * np.max(np.abs(mv))
 
 
+@pytest.mark.heavy
 def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
     params = BedParameters(gamma=1.2, R=1.0)
     base = periodic_state(params, Grid(100, 200), tolerance=1e-9)
@@ -108,6 +109,7 @@ def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
     assert settled_state(params, Grid(100, 200), start=start).periodicity <= 1e-9
 
 
+@pytest.mark.heavy
 def test_newton_steps_settle_a_hot_bed_that_marching_leaves_unsettled() -> None:
     """T = 30: marching alone still changes the state by 3e-4 a period after
     200 periods; Newton steps on the period map settle it, keeping its mass."""
@@ -120,6 +122,7 @@ def test_newton_steps_settle_a_hot_bed_that_marching_leaves_unsettled() -> None:
     assert np.max(np.abs(settled.density.sum(axis=1) / grid.nz - 1.0)) < 1e-10
 
 
+@pytest.mark.heavy
 def test_a_bed_whose_bouncing_doubles_its_period_is_analysed_over_two_periods() -> None:
     """T = 2: the landing layer is dense enough that the flights alternate;
     the state repeats every two drive periods, not every one."""
@@ -144,6 +147,7 @@ def test_bad_parameters_name_themselves() -> None:
         BedParameters(gamma=-1.0)
 
 
+@pytest.mark.heavy
 def test_a_map_column_halves_its_step_where_the_stages_fail(monkeypatch: pytest.MonkeyPatch) -> None:
     """A viscous bed (R = 1) on a twentieth of the resolving grid: at Gamma = 3
     the stages do not converge with 32 steps a period; the column computes
@@ -166,6 +170,7 @@ def test_a_map_column_halves_its_step_where_the_stages_fail(monkeypatch: pytest.
     assert failed["failed"].startswith("grid = '16 cells, 32 steps a period' is out of range")
 
 
+@pytest.mark.heavy
 def test_a_map_point_that_grows_on_a_coarse_grid_is_decided_on_the_resolving_grid(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """At R = 40, Gamma = 1.6 half the resolving grid gave m = 2 a growing
