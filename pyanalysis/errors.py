@@ -31,7 +31,7 @@ import logging
 import math
 from numbers import Integral, Real
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -55,6 +55,9 @@ __all__ = [
     "check_in_range",
     "check_choice",
 ]
+
+#: A word of a choice (a Literal's)
+Word = TypeVar("Word", bound=str)
 
 logger = logging.getLogger(__name__)
 
@@ -280,8 +283,8 @@ def check_in_range(
     return x
 
 
-def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
-    """Return ``value`` after checking it is one of ``choices``."""
+def check_choice(name: str, value: Any, choices: tuple[Word, ...]) -> Word:
+    """Return ``value`` as the one of ``choices`` it equals (typed as they are)."""
     if value not in choices:
         raise ParameterError(name, value, "one of " + ", ".join(choices))
-    return str(value)
+    return choices[choices.index(value)]

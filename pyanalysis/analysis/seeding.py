@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,15 +24,17 @@ from pyanalysis.errors import (
     check_positive,
 )
 
-__all__ = ["SEED_FIELDS", "SEED_SHAPES", "Seed", "seed_values"]
+__all__ = ["SeedField", "SeedShape", "SEED_FIELDS", "SEED_SHAPES", "Seed", "seed_values"]
 
 logger = logging.getLogger(__name__)
 
-SEED_FIELDS = ("rho", "U")
+SeedField = Literal["rho", "U"]
+SEED_FIELDS: tuple[SeedField, ...] = get_args(SeedField)
 #: ``mode``: cos(m pi x/L) times the vertical shape; ``antisymmetric``: a
 #: fixed random field made odd about x = L/2 (every mode that breaks the
 #: mirror symmetry at once, so the least stable one shows).
-SEED_SHAPES = ("mode", "antisymmetric")
+SeedShape = Literal["mode", "antisymmetric"]
+SEED_SHAPES: tuple[SeedShape, ...] = get_args(SeedShape)
 
 
 @dataclass(frozen=True)
@@ -59,9 +61,9 @@ class Seed:
         Seed of the generator for the ``antisymmetric`` shape.
     """
 
-    field: str = "rho"
+    field: SeedField = "rho"
     amplitude: float = 1e-2
-    shape: str = "antisymmetric"
+    shape: SeedShape = "antisymmetric"
     m: int = 1
     q: float = 0.0
     random_seed: int = 0

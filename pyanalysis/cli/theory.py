@@ -27,7 +27,7 @@ from pyanalysis.errors import ParameterError, check_integer, check_nonnegative
 from pyanalysis.jsonout import dumps, output_folder
 from pyanalysis.jsonout import write as write_json
 from pyanalysis.theory.bounce import bounce
-from pyanalysis.theory.onset import METHODS, OnsetResult, onset, onset_over_modes
+from pyanalysis.theory.onset import METHODS, Method, OnsetResult, onset, onset_over_modes
 from pyanalysis.theory.stability import ModelParameters, sigma_eff
 
 __all__ = ["add_parser"]
@@ -104,12 +104,12 @@ def _params(args: argparse.Namespace) -> ModelParameters:
     return ModelParameters(R=args.R, T=args.T, L=args.L, chi=args.chi, m=args.m)
 
 
-def _methods(text: str) -> tuple[str, ...]:
+def _methods(text: str) -> tuple[Method, ...]:
     names = tuple(x.strip() for x in text.split(",") if x.strip())
     for name in names:
         if name not in METHODS:
             raise ParameterError("methods", text, "comma-separated subset of " + ",".join(METHODS))
-    return names
+    return tuple(METHODS[METHODS.index(name)] for name in names)
 
 
 def _cmd_bounce(args: argparse.Namespace) -> int:

@@ -19,12 +19,18 @@ import logging
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal, get_args
 
 from pyanalysis.errors import ParameterError, check_choice, check_in_range, check_integer
 from pyanalysis.units import Scales, scales
 
 __all__ = [
+    "SideWalls",
+    "Box",
+    "ConvectionScheme",
+    "FaceDensityScheme",
+    "Formulation",
+    "TimeScheme",
     "SIDE_WALLS",
     "BOXES",
     "CONVECTION_SCHEMES",
@@ -42,16 +48,23 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-SIDE_WALLS = ("noSlip", "slip", "cyclic")
-BOXES = ("twoD", "threeD")
+# Each choice entry is a Literal, for the type checker, and the tuple of its words
+SideWalls = Literal["noSlip", "slip", "cyclic"]
+SIDE_WALLS: tuple[SideWalls, ...] = get_args(SideWalls)
+Box = Literal["twoD", "threeD"]
+BOXES: tuple[Box, ...] = get_args(Box)
 #: Schemes for div(phi,U) and for the transonic face density div(phid,p):
 #: the files of the template's system/convection and system/faceDensity.
-CONVECTION_SCHEMES = ("upwind", "linearUpwind", "linear")
-FACE_DENSITY_SCHEMES = ("limitedLinear", "upwind", "linear")
+ConvectionScheme = Literal["upwind", "linearUpwind", "linear"]
+CONVECTION_SCHEMES: tuple[ConvectionScheme, ...] = get_args(ConvectionScheme)
+FaceDensityScheme = Literal["limitedLinear", "upwind", "linear"]
+FACE_DENSITY_SCHEMES: tuple[FaceDensityScheme, ...] = get_args(FaceDensityScheme)
 #: Pressure equations: the template's system/formulation files.
-FORMULATIONS = ("transonic", "subsonic")
+Formulation = Literal["transonic", "subsonic"]
+FORMULATIONS: tuple[Formulation, ...] = get_args(Formulation)
 #: Time schemes (ddtSchemes default): the template's system/timeScheme files.
-TIME_SCHEMES = ("Euler", "backward", "CrankNicolson")
+TimeScheme = Literal["Euler", "backward", "CrankNicolson"]
+TIME_SCHEMES: tuple[TimeScheme, ...] = get_args(TimeScheme)
 
 #: Bound of the scales that no scene comes near.  The dictionaries and the
 #: solver multiply them together, and OpenFOAM reads no number above 1e300.
@@ -234,8 +247,8 @@ class CaseParameters:
     H: float
     nx: int
     nz: int
-    sideWalls: str
-    box: str
+    sideWalls: SideWalls
+    box: Box
     W: float
     ny: int
     periods: float
@@ -244,11 +257,11 @@ class CaseParameters:
     samplesPerPeriod: float
     maxCo: float
     maxAcousticCo: float
-    timeScheme: str
+    timeScheme: TimeScheme
     crankNicolsonCoeff: float
-    convectionScheme: str
-    faceDensityScheme: str
-    formulation: str
+    convectionScheme: ConvectionScheme
+    faceDensityScheme: FaceDensityScheme
+    formulation: Formulation
     nOuterCorrectors: int
     nCorrectors: int
     solverTolerance: float

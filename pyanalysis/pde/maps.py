@@ -28,7 +28,7 @@ import numpy as np
 from pyanalysis import jsonout
 from pyanalysis.errors import ParameterError, StageFailed, check_choice, check_integer, check_positive
 from pyanalysis.pde.params import BedParameters, Grid
-from pyanalysis.pde.stability import pde_stability, settled_state
+from pyanalysis.pde.stability import Sides, pde_stability, settled_state
 from pyanalysis.theory.floquet import floquet_peak
 from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q
 
@@ -49,7 +49,7 @@ _REFINEMENTS = 2
 
 
 def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float],
-           modes: Sequence[int], L: float, sides: str, fineness: float) -> list[dict[str, Any]]:
+           modes: Sequence[int], L: float, sides: Sides, fineness: float) -> list[dict[str, Any]]:
     """The points of one column: ``axis = value``, every drive of ``gammas`` in order.
 
     Each state is marched from the one before.  Where the step is too long
@@ -135,7 +135,7 @@ def crossing(points: Sequence[dict[str, Any]]) -> float | None:
 
 def stability_map(out: str | Path, axis: str, values: Sequence[float], gammas: Sequence[float],
                   modes: Sequence[int] = (1, 2, 3, 4), base: BedParameters | None = None,
-                  L: float = 10.0, sides: str = "slip", fineness: float = 1.0,
+                  L: float = 10.0, sides: Sides = "slip", fineness: float = 1.0,
                   workers: int = 2) -> dict[str, Any]:
     """Compute (or complete) the map of the largest exponent over ``axis`` and Gamma.
 

@@ -17,6 +17,7 @@ import logging
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from typing import Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,6 +28,7 @@ from pyanalysis.pde.floquet import FloquetMode, floquet_modes, newton_step
 from pyanalysis.pde.params import BedParameters, Grid
 
 __all__ = [
+    "Sides",
     "SIDES",
     "wavenumber",
     "settled_state",
@@ -40,11 +42,12 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 #: Side walls, and the wavenumbers that fit them.
-SIDES = ("slip", "cyclic")
+Sides = Literal["slip", "cyclic"]
+SIDES: tuple[Sides, ...] = get_args(Sides)
 
 
 
-def wavenumber(m: int, L: float, sides: str = "slip") -> float:
+def wavenumber(m: int, L: float, sides: Sides = "slip") -> float:
     """k of horizontal mode ``m``: m pi/L between slip walls, 2 m pi/L in a periodic box."""
     m = check_integer("m", m, 1)
     L = check_positive("L", L)
@@ -103,7 +106,7 @@ class PdeStability:
 
     params: BedParameters
     L: float
-    sides: str
+    sides: Sides
     base: dict[str, float]
     exponents: tuple[ModeExponent, ...]
 
@@ -114,7 +117,7 @@ class PdeStability:
 
 
 def pde_stability(params: BedParameters, modes: Sequence[int], L: float = 10.0,
-                  sides: str = "slip", grid: Grid | None = None, count: int = 3,
+                  sides: Sides = "slip", grid: Grid | None = None, count: int = 3,
                   base: BaseState | None = None, tolerance: float = 1e-9) -> PdeStability:
     """Leading Floquet multipliers of the modes ``modes`` about the periodic state.
 
@@ -175,7 +178,7 @@ class PdeOnset:
 
 
 def pde_onset(params: BedParameters, modes: Sequence[int], low: float, high: float,
-              tolerance: float = 1e-3, scan: int = 5, L: float = 10.0, sides: str = "slip",
+              tolerance: float = 1e-3, scan: int = 5, L: float = 10.0, sides: Sides = "slip",
               fineness: float = 1.0,
               progress: Callable[[float, float, int], None] | None = None) -> PdeOnset:
     """Scan Gamma over [low, high], then bisect the first sign change of the largest exponent.

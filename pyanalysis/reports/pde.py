@@ -19,7 +19,7 @@ __all__ = ["plot_map", "plot_levels"]
 def _paper_onsets(axis: str, values: list[float], base: dict[str, float],
                   L: float) -> dict[str, list[float]]:
     """Gamma_c of m = 1 from eq. 11 and eq. 9 at each value of the axis (NaN: none)."""
-    from pyanalysis.theory.onset import onset
+    from pyanalysis.theory.onset import Method, onset
     from pyanalysis.theory.stability import ModelParameters
 
     curves: dict[str, list[float]] = {"averaged (eq. 11)": [], "Floquet of eq. 9": []}
@@ -28,7 +28,8 @@ def _paper_onsets(axis: str, values: list[float], base: dict[str, float],
         if axis in settings:
             settings[axis] = value
         params = ModelParameters(L=L, m=1, **settings)
-        for label, method in zip(curves, ("averaged", "floquet")):
+        methods: tuple[Method, ...] = ("averaged", "floquet")
+        for label, method in zip(curves, methods):
             result = onset(params, method, xtol=1e-4)
             curves[label].append(result.gamma_c if result.found else math.nan)
     return curves

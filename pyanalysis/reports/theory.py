@@ -20,7 +20,7 @@ import numpy as np
 from matplotlib.ticker import NullFormatter
 from tqdm import tqdm
 
-from pyanalysis.theory.onset import onset
+from pyanalysis.theory.onset import Method, onset
 from pyanalysis.theory.stability import ModelParameters, sigma_eff
 
 __all__ = ["plot_fig1", "stability_map_data", "plot_stability_map"]
@@ -76,7 +76,7 @@ def plot_fig1(path: str | Path, params: ModelParameters | None = None, *,
 
 
 def stability_map_data(params: ModelParameters | None = None,
-                       methods: tuple[str, ...] = ("averaged", "floquet"),
+                       methods: tuple[Method, ...] = ("averaged", "floquet"),
                        *, progress: bool = True) -> dict[str, dict[str, np.ndarray]]:
     """Gamma_c against L, R and T, each varied about ``params``.
 
@@ -103,7 +103,7 @@ def stability_map_data(params: ModelParameters | None = None,
 
 
 def plot_stability_map(path: str | Path, params: ModelParameters | None = None,
-                       methods: tuple[str, ...] = ("averaged", "floquet"),
+                       methods: tuple[Method, ...] = ("averaged", "floquet"),
                        *, progress: bool = True) -> Path:
     """Three panels: Gamma_c against L, R and T (the others at their base values).
 

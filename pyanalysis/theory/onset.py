@@ -17,7 +17,7 @@ import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, Literal, get_args
 
 import numpy as np
 from scipy.optimize import brentq
@@ -33,11 +33,12 @@ from pyanalysis.theory.stability import (
     sigma_m,
 )
 
-__all__ = ["METHODS", "OnsetResult", "peak_function", "onset", "onset_over_modes"]
+__all__ = ["Method", "METHODS", "OnsetResult", "peak_function", "onset", "onset_over_modes"]
 
 logger = logging.getLogger(__name__)
 
-METHODS: tuple[str, ...] = ("averaged", "rate", "floquet")
+Method = Literal["averaged", "rate", "floquet"]
+METHODS: tuple[Method, ...] = get_args(Method)
 
 # First scan point above 1 and margin below GAMMA_MAX, both inside the valid range.
 _GAMMA_FIRST = 1.0 + 1e-6
@@ -69,7 +70,7 @@ class OnsetResult:
         One-line human-readable summary.
     """
 
-    method: str
+    method: Method
     params: ModelParameters
     found: bool
     gamma_c: float
@@ -79,7 +80,7 @@ class OnsetResult:
 
 
 def peak_function(
-    method: str, params: ModelParameters, *, q_max: float = 3.0, n_steps: int = DEFAULT_STEPS
+    method: Method, params: ModelParameters, *, q_max: float = 3.0, n_steps: int = DEFAULT_STEPS
 ) -> Callable[[float], Peak]:
     """The map ``Gamma -> max over q`` of the chosen criterion.
 
@@ -102,7 +103,7 @@ def peak_function(
 
 def onset(
     params: ModelParameters,
-    method: str = "averaged",
+    method: Method = "averaged",
     *,
     xtol: float = 1e-10,
     scan_step: float = 0.02,
@@ -202,14 +203,14 @@ def _describe(p: ModelParameters) -> str:
     return f"R = {p.R:g}, T = {p.T:g}, L = {p.L:g}, chi = {p.chi:g}, m = {p.m}"
 
 
-def _result(method: str, params: ModelParameters, gamma_c: float, pk: Peak, kind: str) -> OnsetResult:
+def _result(method: Method, params: ModelParameters, gamma_c: float, pk: Peak, kind: str) -> OnsetResult:
     logger.info("onset (%s, m = %d): gamma_c = %.10g, q_c = %.6g", method, params.m, gamma_c, pk.q)
     return OnsetResult(method, params, True, gamma_c, pk.q, kind,
                        f"m = {params.m}: gamma_c = {gamma_c:.10g}, q_c = {pk.q:.6g} ({method})")
 
 
 def onset_over_modes(
-    params: ModelParameters, M: int, method: str = "averaged", **kwargs: Any
+    params: ModelParameters, M: int, method: Method = "averaged", **kwargs: Any
 ) -> tuple[OnsetResult, list[OnsetResult]]:
     """Onset for each mode ``m = 1..M`` and the lowest of them.
 
