@@ -14,7 +14,7 @@ import logging
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 from pyanalysis import jsonout
 from pyanalysis.analysis.onset_search import OnsetSearch, bifurcation_fit
@@ -28,7 +28,7 @@ from pyanalysis.foam.case import check_case_path
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.measures.sweep import measure_case
 
-__all__ = ["ONSET_FILE", "INITIAL_POINTS", "growth_exponent", "run_onset_search"]
+__all__ = ["ONSET_FILE", "INITIAL_POINTS", "OnsetSearchResult", "growth_exponent", "run_onset_search"]
 
 logger = logging.getLogger(__name__)
 
@@ -36,6 +36,33 @@ logger = logging.getLogger(__name__)
 ONSET_FILE = "onset.json"
 #: Points of the bracketing grid, ends included.
 INITIAL_POINTS = 5
+
+
+class OnsetSearchResult(TypedDict):
+    """What :func:`run_onset_search` returns and writes to ``onset.json``."""
+
+    #: The side walls searched, and the settings and seed of every case
+    sideWalls: Any
+    fixed: dict[str, Any]
+    seed: dict[str, Any]
+    #: The range of Gamma searched and the half-width asked for
+    range: list[float]
+    tolerance: float
+    interrupted: bool
+    #: Whether a sign change was found, and whether the search ended with an answer
+    found: bool
+    complete: bool
+    gamma_c: float | None
+    bracket: list[float] | None
+    message: str
+    #: [Gamma, growth exponent, its standard error] of every case the search used
+    samples: list[list[Any]]
+    #: Cases run and their cost
+    evaluations: int
+    cell_steps: float
+    #: (Gamma, A) of every finished case, and the bifurcation fitted to them
+    amplitudes: list[tuple[float, float]]
+    character: str | None
 
 
 def growth_exponent(row: Mapping[str, Any] | None) -> float:
@@ -51,7 +78,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, hi
                      tolerance: float, out: str | Path, workers: int = 1, processes: int = 1,
                      initial: int = INITIAL_POINTS, progress: bool = False, remeasure: bool = False,
                      max_cases: int = MAX_CASES, max_cells: int = MAX_CELLS,
-                     executor: Executor | None = None) -> dict[str, Any]:
+                     executor: Executor | None = None) -> OnsetSearchResult:
     """Bracket and bisect the Gamma at which the seeded mode's growth exponent turns positive.
 
     Writes and returns the content of ``out/onset.json``: the estimate,
@@ -110,7 +137,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, hi
         if len(amplitudes) >= 4 and estimate is not None and estimate.found:
             character = bifurcation_fit([a for a, _ in amplitudes], [b for _, b in amplitudes],
                                         gamma_c=estimate.gamma_c).description
-        result = {
+        result: OnsetSearchResult = {
             "sideWalls": fixed.get("sideWalls"), "range": [low, high], "tolerance": tolerance,
             "fixed": fixed, "seed": seed.as_dict(), "interrupted": interrupted,
             "found": bool(estimate and estimate.found),
