@@ -2,7 +2,7 @@
 
 Physics: the paper's scene (R = T = 10, H = L = 10, b = chi = 0) between
 periodic side walls, 4 cells wide, so that the bouncing state is the 1D
-state of :func:`pyanalysis.theory.pde_base.periodic_state`.  Each run lasts
+state of :func:`pyanalysis.pde.base.periodic_state`.  Each run lasts
 20 periods from the uniform bed; :func:`pyanalysis.measures.column.measure_column`
 takes the last two (the column repeats to 1e-3 by then).  The reference is
 the PDE on its resolving grid (800 cells and 800 steps a period at
@@ -40,8 +40,8 @@ from pyanalysis.campaign.provenance import provenance
 from pyanalysis.foam import make_case
 from pyanalysis.foam.environment import environ_with_foam, require_solver
 from pyanalysis.measures.column import measure_column
-from pyanalysis.theory.pde_base import periodic_state
-from pyanalysis.theory.pde_params import BedParameters
+from pyanalysis.pde.base import periodic_state
+from pyanalysis.pde.params import BedParameters
 
 OUTPUTS = ("density_ratio", "max_density", "mach", "probe_amplitude", "probe_phase")
 #: Outputs compared as relative errors; the phase is compared in radians

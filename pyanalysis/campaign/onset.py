@@ -1,4 +1,4 @@
-"""The simulated onset: :class:`pyanalysis.onset_search.OnsetSearch` driving campaigns.
+"""The simulated onset: :class:`pyanalysis.analysis.onset_search.OnsetSearch` driving campaigns.
 
 Each round's drive values run as a campaign in one folder (so the search
 resumes like a sweep); the growth exponent of each case is what the search
@@ -14,25 +14,55 @@ import logging
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 from pyanalysis import jsonout
+from pyanalysis.analysis.onset_search import OnsetSearch, bifurcation_fit
+from pyanalysis.analysis.seeding import Seed
 from pyanalysis.campaign.lock import campaign_lock
 from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, plan_cases
 from pyanalysis.campaign.run import run_campaign
+from pyanalysis.campaign.sweep import DEFAULT_SIDES, check_onset_search
 from pyanalysis.errors import ParameterError, check_integer
 from pyanalysis.foam.case import check_case_path
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.measures.sweep import measure_case
-from pyanalysis.onset_search import OnsetSearch, bifurcation_fit
-from pyanalysis.seeding import Seed
 
-__all__ = ["ONSET_FILE", "growth_exponent", "run_onset_search"]
+__all__ = ["ONSET_FILE", "INITIAL_POINTS", "OnsetSearchResult", "growth_exponent", "run_onset_search"]
 
 logger = logging.getLogger(__name__)
 
 #: The result of an onset search, in its folder.
 ONSET_FILE = "onset.json"
+#: Points of the bracketing grid, ends included.
+INITIAL_POINTS = 5
+
+
+class OnsetSearchResult(TypedDict):
+    """What :func:`run_onset_search` returns and writes to ``onset.json``."""
+
+    #: The side walls searched, and the settings and seed of every case
+    sideWalls: Any
+    fixed: dict[str, Any]
+    seed: dict[str, Any]
+    #: The range of Gamma searched and the half-width asked for
+    range: list[float]
+    tolerance: float
+    interrupted: bool
+    #: Whether a sign change was found, and whether the search ended with an answer
+    found: bool
+    complete: bool
+    gamma_c: float | None
+    bracket: list[float] | None
+    message: str
+    #: [Gamma, growth exponent, its standard error] of every case the search used
+    samples: list[list[Any]]
+    #: Cases run and their cost
+    evaluations: int
+    cell_steps: float
+    #: (Gamma, A) of every finished case, and the bifurcation fitted to them
+    amplitudes: list[tuple[float, float]]
+    character: str | None
 
 
 def growth_exponent(row: Mapping[str, Any] | None) -> float:
@@ -44,17 +74,17 @@ def growth_exponent(row: Mapping[str, Any] | None) -> float:
     return float(exponent)
 
 
-def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: float,
+def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, high: float,
                      tolerance: float, out: str | Path, workers: int = 1, processes: int = 1,
-                     initial: int = 3, progress: bool = False, remeasure: bool = False,
+                     initial: int = INITIAL_POINTS, progress: bool = False, remeasure: bool = False,
                      max_cases: int = MAX_CASES, max_cells: int = MAX_CELLS,
-                     executor: Executor | None = None) -> dict[str, Any]:
+                     executor: Executor | None = None) -> OnsetSearchResult:
     """Bracket and bisect the Gamma at which the seeded mode's growth exponent turns positive.
 
     Writes and returns the content of ``out/onset.json``: the estimate,
     every sample, the runs and cell-steps it cost, and the character of the
     bifurcation fitted to the A of the cases run
-    (:func:`pyanalysis.onset_search.bifurcation_fit`, given four or more).
+    (:func:`pyanalysis.analysis.onset_search.bifurcation_fit`, given four or more).
     ``remeasure`` measures cases run before again (see
     :func:`pyanalysis.campaign.run.run_campaign`).
 
@@ -62,9 +92,12 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
     ------
     ParameterError
         Before anything is written, for a search whose first round alone
-        exceeds ``max_cases`` cases, cases that the executor cannot run, or
+        exceeds ``max_cases`` cases, cases that the executor cannot run,
+        what :func:`~pyanalysis.campaign.sweep.check_onset_search` refuses, or
         any bad parameter.
     """
+    check_onset_search(fixed, [fixed.get("sideWalls", DEFAULT_SIDES)], seed)
+    assert seed is not None  # refused above
     initial = check_integer("initial", initial, 2)
     if initial > max_cases:
         raise ParameterError("initial", initial, f"at most max_cases = {max_cases}",
@@ -104,7 +137,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed, low: float, high: flo
         if len(amplitudes) >= 4 and estimate is not None and estimate.found:
             character = bifurcation_fit([a for a, _ in amplitudes], [b for _, b in amplitudes],
                                         gamma_c=estimate.gamma_c).description
-        result = {
+        result: OnsetSearchResult = {
             "sideWalls": fixed.get("sideWalls"), "range": [low, high], "tolerance": tolerance,
             "fixed": fixed, "seed": seed.as_dict(), "interrupted": interrupted,
             "found": bool(estimate and estimate.found),

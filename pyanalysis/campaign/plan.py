@@ -17,11 +17,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from pyanalysis.analysis.seeding import Seed
 from pyanalysis.errors import ParameterError, check_integer, check_positive
 from pyanalysis.foam.case import template_parameters
 from pyanalysis.foam.parameters import CaseParameters
-from pyanalysis.presets import preset_parameters
-from pyanalysis.seeding import Seed
+from pyanalysis.foam.presets import preset_parameters
 
 __all__ = [
     "MAX_CASES",
@@ -29,6 +29,7 @@ __all__ = [
     "CaseSpec",
     "parse_value",
     "parse_values",
+    "parse_range",
     "parse_mesh",
     "case_name",
     "run_length",
@@ -126,6 +127,15 @@ def parse_values(name: str, text: str,
     return values
 
 
+def parse_range(name: str, text: str) -> tuple[float, float]:
+    """A range of values ``LOW:HIGH`` as two floats (their order is the caller's to check)."""
+    try:
+        low, high = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise ParameterError(name, text, "LOW:HIGH, two numbers") from None
+    return low, high
+
+
 def parse_mesh(text: str) -> tuple[int, int]:
     """``NXxNZ`` (e.g. ``64x64``) as ``(nx, nz)``."""
     try:
@@ -157,7 +167,7 @@ def run_length(periods: float) -> dict[str, Any]:
     """
     periods = check_positive("periods", periods)
     write_every = max(1, round(periods / 8))
-    average_from = write_every * max(1, round(periods / (3 * write_every)))
+    average_from: float = write_every * max(1, round(periods / (3 * write_every)))
     if average_from >= periods:
         average_from = 0.5 * periods
     return {"periods": int(periods) if periods == int(periods) else periods,
@@ -172,7 +182,7 @@ def case_settings(*, preset: str | None = None, periods: float | None = None,
     Parameters
     ----------
     preset : str, optional
-        A preset of :mod:`pyanalysis.presets`: the numerics for the box (its
+        A preset of :mod:`pyanalysis.foam.presets`: the numerics for the box (its
         L and H from ``settings``, else the template's).
     periods : float, optional
         The run length, with the write interval and the spin-up that follow

@@ -17,17 +17,16 @@ import sys
 
 from pyanalysis.cli.options import folder
 from pyanalysis.errors import ParameterError
-from pyanalysis.foam import CaseFailed, FoamNotBuilt
 
 __all__ = ["add_parser"]
 
 logger = logging.getLogger(__name__)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``scene`` command group and its subcommands."""
-    from pyanalysis.presets import PRESETS
-    from pyanalysis.scenes import SCENES
+    from pyanalysis.experiments.scenes import SCENES
+    from pyanalysis.foam.presets import PRESETS
 
     scene = subparsers.add_parser(
         "scene", help="the paper's Fig. 2 scenes: run them, report on them",
@@ -55,26 +54,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from pyanalysis.scenes import run_preset_scene, run_scene
+    from pyanalysis.experiments.scenes import run_preset_scene, run_scene
 
     if args.test and args.preset:
         raise ParameterError("--preset", args.preset, "either --test or --preset, not both")
-    try:
-        if args.preset:
-            run = run_preset_scene(args.name, args.preset, processes=args.processes)
-        else:
-            run = run_scene(args.name, test=args.test, processes=args.processes,
-                            progress=sys.stderr.isatty())
-    except (CaseFailed, FoamNotBuilt) as exc:
-        print(f"pyanalysis: {exc}", file=sys.stderr)
-        return 1
+    if args.preset:
+        run = run_preset_scene(args.name, args.preset, processes=args.processes)
+    else:
+        run = run_scene(args.name, test=args.test, processes=args.processes,
+                        progress=sys.stderr.isatty())
     print(run.run_dir)
     return 0
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    from pyanalysis.experiments.scenes import SCENES
     from pyanalysis.reports.scene import write_report
-    from pyanalysis.scenes import SCENES
 
     if args.test and args.preset:
         raise ParameterError("--preset", args.preset, "either --test or --preset, not both")

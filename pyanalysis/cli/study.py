@@ -16,14 +16,13 @@ import sys
 from pathlib import Path
 
 from pyanalysis.cli.options import add_executor_options, cancel_folders, executor_from, folder
-from pyanalysis.foam import FoamNotBuilt
 
 __all__ = ["add_parser"]
 
 logger = logging.getLogger(__name__)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``study`` command group and its subcommands."""
     study = subparsers.add_parser(
         "study",
@@ -51,20 +50,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from pyanalysis.campaign.provenance import provenance
+    from pyanalysis.experiments.study import analyse_study, mesh_series, run_study, study_plan
     from pyanalysis.reports.study import write_study
-    from pyanalysis.study import analyse_study, mesh_series, run_study, study_plan
 
     executor = executor_from(args)
     if args.cancel:
         return cancel_folders([args.out / scene for scene in args.scenes], executor)
     plan = study_plan(tuple(args.scenes), mesh_series(args.coarsest, args.finest), args.middle)
-    try:
-        results, interrupted = run_study(args.out, plan, periods=args.periods,
-                                         spin_up=args.spin_up, progress=sys.stderr.isatty(),
-                                         workers=args.workers, executor=executor)
-    except FoamNotBuilt as exc:
-        print(f"pyanalysis: {exc}", file=sys.stderr)
-        return 1
+    results, interrupted = run_study(args.out, plan, periods=args.periods,
+                                     spin_up=args.spin_up, progress=sys.stderr.isatty(),
+                                     workers=args.workers, executor=executor)
     if interrupted:
         print("study interrupted: run again to resume")
         return 130

@@ -27,7 +27,7 @@ from pyanalysis.errors import ParameterError, check_integer, check_nonnegative
 from pyanalysis.jsonout import dumps, output_folder
 from pyanalysis.jsonout import write as write_json
 from pyanalysis.theory.bounce import bounce
-from pyanalysis.theory.onset import METHODS, OnsetResult, onset, onset_over_modes
+from pyanalysis.theory.onset import METHODS, Method, OnsetResult, onset, onset_over_modes
 from pyanalysis.theory.stability import ModelParameters, sigma_eff
 
 __all__ = ["add_parser"]
@@ -35,7 +35,7 @@ __all__ = ["add_parser"]
 logger = logging.getLogger(__name__)
 
 
-def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``theory`` command group and its subcommands."""
     theory = subparsers.add_parser(
         "theory", help="linear theory of the paper: bouncing ball, sigma_eff, onset, Floquet",
@@ -104,12 +104,12 @@ def _params(args: argparse.Namespace) -> ModelParameters:
     return ModelParameters(R=args.R, T=args.T, L=args.L, chi=args.chi, m=args.m)
 
 
-def _methods(text: str) -> tuple[str, ...]:
+def _methods(text: str) -> tuple[Method, ...]:
     names = tuple(x.strip() for x in text.split(",") if x.strip())
     for name in names:
         if name not in METHODS:
             raise ParameterError("methods", text, "comma-separated subset of " + ",".join(METHODS))
-    return names
+    return tuple(METHODS[METHODS.index(name)] for name in names)
 
 
 def _cmd_bounce(args: argparse.Namespace) -> int:
@@ -131,8 +131,9 @@ def _onset_dict(r: OnsetResult) -> dict[str, Any]:
 
 def _cmd_onset(args: argparse.Namespace) -> int:
     params = _params(args)
+    modes: list[OnsetResult] = []
     if args.M is None:
-        best, modes = onset(params, args.method, xtol=args.xtol), []
+        best = onset(params, args.method, xtol=args.xtol)
     else:
         best, modes = onset_over_modes(params, check_integer("M", args.M, 1), args.method,
                                        xtol=args.xtol)

@@ -2,16 +2,15 @@
 
 The x-uniform bouncing state of the full equations between slip (or
 periodic) side walls and the Floquet exponents of its horizontal modes
-(:mod:`pyanalysis.theory.pde_stability`), the drive at which the largest
+(:mod:`pyanalysis.pde.stability`), the drive at which the largest
 changes sign, and maps of it over the drive and one more parameter
-(:mod:`pyanalysis.pde_maps`, figures by :mod:`pyanalysis.reports.pde`).
+(:mod:`pyanalysis.pde.maps`, figures by :mod:`pyanalysis.reports.pde`).
 :func:`add_subcommands` registers them in the ``theory`` group.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import math
 import sys
@@ -44,7 +43,8 @@ def _modes(text: str) -> list[int]:
             for v in _values("modes", text)]
 
 
-def add_subcommands(sub: argparse._SubParsersAction, as_json: argparse.ArgumentParser) -> None:  # type: ignore[type-arg]
+def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
+                    as_json: argparse.ArgumentParser) -> None:
     """Register ``pde``, ``pde-onset``, ``pde-map`` and ``pde-levels`` under ``theory``."""
     bed = argparse.ArgumentParser(add_help=False)
     group = bed.add_argument_group("the bed and its box")
@@ -100,20 +100,10 @@ def add_subcommands(sub: argparse._SubParsersAction, as_json: argparse.ArgumentP
 
 
 def _cmd_levels(args: argparse.Namespace) -> int:
-    from pyanalysis import jsonout
-    from pyanalysis.pde_maps import theory_levels
+    from pyanalysis.pde.maps import LEVELS_FILE, read_map, write_levels
     from pyanalysis.reports.pde import plot_levels
 
-    try:
-        table = json.loads(args.map_file.read_text())
-    except (OSError, ValueError) as exc:
-        raise ParameterError("map", str(args.map_file), "a map_<axis>.json written by pde-map",
-                             str(exc)) from None
-    rows = theory_levels(table, args.value, _modes(args.modes))
-    args.out.mkdir(parents=True, exist_ok=True)
-    jsonout.write(args.out / "levels.json", {"axis": table["axis"], "value": args.value,
-                                             "base": table["base"],
-                                             "fineness": table["fineness"], "rows": rows})
+    rows = write_levels(args.out, read_map(args.map_file), args.value, _modes(args.modes))["rows"]
     figure = plot_levels(rows, args.out / "levels.png")
 
     def cell(v: float | None) -> str:
@@ -125,12 +115,12 @@ def _cmd_levels(args: argparse.Namespace) -> int:
         print(f"{r['gamma']:<6g} " + "  ".join(
             f"{cell(r[m]['averaged']):>9} {cell(r[m]['eq9']):>9} {cell(r[m]['pde']):>9}    "
             for m in r if m != "gamma"))
-    print(f"wrote {args.out / 'levels.json'} and {figure}")
+    print(f"wrote {args.out / LEVELS_FILE} and {figure}")
     return 0
 
 
 def _bed(args: argparse.Namespace, gamma: float = 1.0) -> Any:
-    from pyanalysis.theory.pde_params import BedParameters
+    from pyanalysis.pde.params import BedParameters
 
     return BedParameters(gamma=gamma, H=args.H, R=args.R, T=args.T, b=args.b, chi=args.chi)
 
@@ -143,9 +133,9 @@ def _mode_dict(e: Any) -> dict[str, Any]:
 
 
 def _cmd_pde(args: argparse.Namespace) -> int:
-    from pyanalysis.theory.pde_params import Grid
-    from pyanalysis.theory.pde_floquet import floquet_modes
-    from pyanalysis.theory.pde_stability import ModeExponent, pde_stability, settled_state
+    from pyanalysis.pde.floquet import floquet_modes
+    from pyanalysis.pde.params import Grid
+    from pyanalysis.pde.stability import ModeExponent, pde_stability, settled_state
 
     params = _bed(args, args.gamma)
     if (args.nz is None) != (args.steps is None):
@@ -162,7 +152,7 @@ def _cmd_pde(args: argparse.Namespace) -> int:
     else:
         exponents = list(pde_stability(params, modes, args.L, args.sides, grid, count,
                                        base=base).exponents)
-    report = {"parameters": {"gamma": args.gamma, "L": args.L, "H": args.H, "R": args.R,
+    report: dict[str, Any] = {"parameters": {"gamma": args.gamma, "L": args.L, "H": args.H, "R": args.R,
                              "T": args.T, "b": args.b, "chi": args.chi, "sides": args.sides},
               "grid": {"nz": grid.nz, "steps": grid.steps},
               "base_state": base.summary() | {"periods_marched": base.periods_marched},
@@ -187,12 +177,10 @@ def _cmd_pde(args: argparse.Namespace) -> int:
 
 
 def _cmd_onset(args: argparse.Namespace) -> int:
-    from pyanalysis.theory.pde_stability import pde_onset
+    from pyanalysis.campaign.plan import parse_range
+    from pyanalysis.pde.stability import pde_onset
 
-    try:
-        low, high = (float(v) for v in args.gamma_range.split(":"))
-    except ValueError:
-        raise ParameterError("range", args.gamma_range, "LOW:HIGH, two numbers") from None
+    low, high = parse_range("range", args.gamma_range)
     result = pde_onset(_bed(args), _modes(args.modes), low, high, args.tol, args.scan, args.L,
                        args.sides, args.fineness,
                        progress=lambda g, e, m: logger.info("Gamma %.4g: %.5f (m = %d)", g, e, m))
@@ -207,7 +195,7 @@ def _cmd_onset(args: argparse.Namespace) -> int:
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from pyanalysis.pde_maps import stability_map
+    from pyanalysis.pde.maps import stability_map
     from pyanalysis.reports.pde import plot_map
 
     table = stability_map(args.out, args.axis, _values("values", args.values),

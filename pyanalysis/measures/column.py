@@ -1,9 +1,9 @@
 """Measure the solver's x-uniform column against the PDE's periodic state.
 
 Between periodic (or slip) side walls the solver's bouncing state is
-x-uniform, the state that :func:`pyanalysis.theory.pde_base.periodic_state`
+x-uniform, the state that :func:`pyanalysis.pde.base.periodic_state`
 resolves in 1D.  The three outputs compared are those of
-:meth:`pyanalysis.theory.pde_base.BaseState.summary`, over the run's last
+:meth:`pyanalysis.pde.base.BaseState.summary`, over the run's last
 two periods, once the column repeats: the largest density ratio
 max(rho)/min(rho) of an instant, the largest density (the landing layer's),
 the largest Mach number max|U|/c(min rho),
@@ -18,7 +18,7 @@ from typing import TypedDict
 
 import numpy as np
 
-from pyanalysis.flow import dominant_tone, mach_number
+from pyanalysis.analysis.flow import dominant_tone, mach_number
 from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.tables import read_extrema, read_probes
 

@@ -10,17 +10,18 @@ import logging
 import math
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
-import numpy as np  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
-from tqdm import tqdm  # noqa: E402
+matplotlib.use("Agg")  # before pyplot is imported: no display is needed
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import NullFormatter
+from tqdm import tqdm
 
-from pyanalysis.theory.onset import onset  # noqa: E402
-from pyanalysis.theory.stability import ModelParameters, sigma_eff  # noqa: E402
+from pyanalysis.theory.onset import Method, onset
+from pyanalysis.theory.stability import ModelParameters, sigma_eff
 
 __all__ = ["plot_fig1", "stability_map_data", "plot_stability_map"]
 
@@ -75,7 +76,7 @@ def plot_fig1(path: str | Path, params: ModelParameters | None = None, *,
 
 
 def stability_map_data(params: ModelParameters | None = None,
-                       methods: tuple[str, ...] = ("averaged", "floquet"),
+                       methods: tuple[Method, ...] = ("averaged", "floquet"),
                        *, progress: bool = True) -> dict[str, dict[str, np.ndarray]]:
     """Gamma_c against L, R and T, each varied about ``params``.
 
@@ -93,7 +94,8 @@ def stability_map_data(params: ModelParameters | None = None,
         for name, method in jobs:
             gc = []
             for value in MAP_RANGES[name]:
-                r = onset(replace(p, **{name: float(value)}), method)
+                changed: dict[str, Any] = {name: float(value)}
+                r = onset(replace(p, **changed), method)
                 gc.append(r.gamma_c if r.found and r.kind == "crossing" else math.nan)
                 bar.update()
             data[name][method] = np.array(gc)
@@ -101,7 +103,7 @@ def stability_map_data(params: ModelParameters | None = None,
 
 
 def plot_stability_map(path: str | Path, params: ModelParameters | None = None,
-                       methods: tuple[str, ...] = ("averaged", "floquet"),
+                       methods: tuple[Method, ...] = ("averaged", "floquet"),
                        *, progress: bool = True) -> Path:
     """Three panels: Gamma_c against L, R and T (the others at their base values).
 

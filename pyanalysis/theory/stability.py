@@ -280,7 +280,8 @@ def _tilde(q: Array, b: Bounce, p: ModelParameters) -> tuple[Coefficients, Array
     return c, c.C - lbar, c.D - mbar, c.E - nbar
 
 
-def sigma_pm(q: ArrayLike, gamma: float, params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+def sigma_pm(q: ArrayLike, gamma: float,
+             params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
     """Frozen flight-phase growth rates ``sigma_+`` and ``sigma_-`` of eq. (10).
 
     Notes
@@ -296,17 +297,18 @@ def sigma_pm(q: ArrayLike, gamma: float, params: ModelParameters) -> tuple[NDArr
     """
     qa = _q_array(q)
     c, ct, dt, et = _tilde(qa, bounce(gamma), params)
-    bc = c.B + 1j * ct
+    bc: NDArray[np.complex128] = c.B + 1j * ct
     root = np.sqrt(bc**2 - 4.0 * (dt + 1j * et))
     return 0.5 * (-bc + root), 0.5 * (-bc - root)
 
 
-def sigma_pm_contact(q: ArrayLike, params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+def sigma_pm_contact(q: ArrayLike,
+                     params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
     """Contact-phase growth rates ``sigma_pm = -B/2 +- sqrt(B^2 - 4 D0)/2``."""
     qa = _q_array(q)
     k2 = params.p2 + qa**2
     bb = k2 / params.Rh
-    root = np.sqrt((bb**2 - 4.0 * params.T * k2).astype(complex))
+    root: NDArray[np.complex128] = np.sqrt((bb**2 - 4.0 * params.T * k2).astype(complex))
     return 0.5 * (-bb + root), 0.5 * (-bb - root)
 
 

@@ -1,9 +1,9 @@
 """The solver against the PDE: the x-uniform column, and the slowest odd mode between slip walls.
 
 Between slip side walls the bouncing state is x-uniform, so the PDE analysis
-(:mod:`pyanalysis.theory.pde_stability`) gives the exact exponent of the mode
+(:mod:`pyanalysis.pde.stability`) gives the exact exponent of the mode
 cos(pi x/L).  The solver's own multipliers come from Arnoldi on its
-one-period map (:mod:`pyanalysis.solver_floquet`), restricted to perturbations
+one-period map (:mod:`pyanalysis.experiments.solver_floquet`), restricted to perturbations
 odd about x = L/2, the parity of that mode.  A seeded run is not used here:
 the solver's slowest mode is a slowly turning complex pair, and the seeded
 signal beats with it, so no window of it is one exponent (README).
@@ -15,13 +15,13 @@ from pathlib import Path
 
 import pytest
 
+from pyanalysis.experiments.solver_floquet import solver_floquet
 from pyanalysis.foam.case import make_case
 from pyanalysis.foam.runner import run_case
 from pyanalysis.measures.column import ColumnMeasures, measure_column
-from pyanalysis.solver_floquet import solver_floquet
-from pyanalysis.theory.pde_base import periodic_state
-from pyanalysis.theory.pde_params import BedParameters, Grid
-from pyanalysis.theory.pde_stability import pde_stability
+from pyanalysis.pde.base import periodic_state
+from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.stability import pde_stability
 
 GAMMA = 1.6
 

@@ -1,0 +1,197 @@
+"""The PDE's own linear stability against closed forms and its own nonlinear map.
+
+Coarse grids and a viscous bed keep these fast; the convergence of the
+scene's exponents (800 cells and more) is a slow test.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from pyanalysis.continuum import shear_decay_rate, standing_wave
+from pyanalysis.errors import ParameterError
+from pyanalysis.pde import maps as pde_maps
+from pyanalysis.pde.base import BaseState, hydrostatic_state, periodic_state
+from pyanalysis.pde.floquet import PeriodMap, floquet_modes, linear_size
+from pyanalysis.pde.maps import column
+from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.scheme import march
+from pyanalysis.pde.stability import settled_state
+
+
+def recorded_period(params: BedParameters, grid: Grid, y: np.ndarray) -> BaseState:
+    """One period from ``y``, recorded for the linear map (not necessarily periodic)."""
+    _, states, stages = march(y, params, grid, record=True)
+    return BaseState(params, grid, states, stages, math.nan, 0)
+
+
+def test_a_resting_bed_stays_at_rest() -> None:
+    params = BedParameters(gamma=0.0, b=0.5)
+    grid = Grid(64, 64)
+    y = hydrostatic_state(params, grid.nz)
+    assert y[0::2].mean() == pytest.approx(1.0, rel=1e-12)
+    after, _, _ = march(y, params, grid)
+    assert np.max(np.abs(after[1::2])) < 1e-12
+    assert np.max(np.abs(after - y)) < 1e-12
+
+
+@pytest.mark.parametrize("chi", [0.0, 1.0])
+def test_sound_and_shear_modes_have_their_closed_forms(chi: float) -> None:
+    """Without gravity the rest state's multipliers at k = 0 are those of the
+    vertical sound mode (frequency c K, decay nu (1 + chi) K^2/2) and of the
+    horizontal shear mode (decay nu K^2), K = pi/H; the frequency is seen
+    modulo the drive's, once a period."""
+    params = BedParameters(gamma=0.0, g=0.0, chi=chi)
+    errors = []
+    for nz in (50, 100):
+        grid = Grid(nz, 2 * nz)
+        base = recorded_period(params, grid, hydrostatic_state(params, nz))
+        modes = floquet_modes(base, 0.0, count=3).modes
+        K = math.pi / params.H
+        wave = standing_wave(K, T=params.T, b=0.0, rho0=1.0, nu=params.nu, chi=chi)
+        sound = next(m for m in modes if m.kind == "complex")
+        shear = next(m for m in modes if m.kind == "real positive")
+        phase = abs(math.atan2(sound.multiplier.imag, sound.multiplier.real))
+        expected_phase = abs(math.remainder(2 * math.pi * wave.omega, 2 * math.pi))
+        errors.append((sound.exponent + wave.decay, phase - expected_phase))
+        assert sound.exponent == pytest.approx(-wave.decay, rel=2e-3)
+        assert phase == pytest.approx(expected_phase, rel=5e-2)
+        assert shear.exponent == pytest.approx(-shear_decay_rate(K, params.nu), rel=2e-3)
+    # Second order in space and time: halving both quarters the error
+    assert abs(errors[1][1]) < 0.3 * abs(errors[0][1])
+
+
+def test_the_linear_map_is_the_derivative_of_the_period_map() -> None:
+    """At k = 0 the linear map M and two nonlinear periods from y and y + eps v
+    agree to second order in eps: |Phi(y + eps v) - Phi(y) - eps M v| = O(eps^2)."""
+    params = BedParameters(gamma=0.5, R=1.0)
+    grid = Grid(100, 200)
+    y, _, _ = march(hydrostatic_state(params, grid.nz), params, grid, periods=2)
+    base = recorded_period(params, grid, y)
+    v = np.random.default_rng(1).standard_normal(y.size)
+    v[0::2] -= v[0::2].mean()
+    keep = np.ones(linear_size(grid.nz), dtype=bool)
+    keep[1::3] = False  # the horizontal velocity, absent at k = 0
+    x = np.zeros(keep.size)
+    x[keep] = v
+    mv = PeriodMap(base, 0.0)(x)[keep]
+    assert np.max(np.abs(PeriodMap(base, 0.0)(x)[~keep])) == 0.0
+    remainders = []
+    for eps in (1e-3, 1e-4, 1e-5):
+        perturbed, _, _ = march(y + eps * v, params, grid)
+        remainders.append(np.max(np.abs(perturbed - base.states[-1] - eps * mv)))
+    # Quadratic in eps over two decades, and small beside the linear part
+    assert remainders[1] == pytest.approx(remainders[0] / 100, rel=0.05)
+    assert remainders[2] == pytest.approx(remainders[1] / 100, rel=0.05)
+    assert remainders[2] < 1e-4 * 1e-5 * np.max(np.abs(mv))
+
+
+@pytest.mark.heavy
+def test_the_bouncing_state_repeats_and_its_stages_are_recorded() -> None:
+    params = BedParameters(gamma=1.2, R=1.0)
+    base = periodic_state(params, Grid(100, 200), tolerance=1e-9)
+    assert base.periodicity <= 1e-9
+    assert base.states.shape == (201, 199) and base.stages.shape == (200, 199)
+    assert np.max(np.abs(base.states[-1] - base.states[0])) <= 1e-9 * np.max(base.states)
+    # Mass is conserved to round-off at every step
+    mass = base.density.sum(axis=1)
+    assert np.max(np.abs(mass / mass[0] - 1)) < 1e-13
+    s = base.summary()
+    assert s["density_ratio"] > 1 and s["mach"] >= s["mach_local"] > 0
+    # A start already near the state (a map's previous drive) settles from
+    # its first period, before any rate of decay is known
+    start = base.states[0].copy()
+    start[1::2] += 1e-5
+    assert settled_state(params, Grid(100, 200), start=start).periodicity <= 1e-9
+
+
+@pytest.mark.heavy
+def test_newton_steps_settle_a_hot_bed_that_marching_leaves_unsettled() -> None:
+    """T = 30: marching alone still changes the state by 3e-4 a period after
+    200 periods; Newton steps on the period map settle it, keeping its mass."""
+    params = BedParameters(gamma=1.2, T=30.0)
+    grid = Grid(32, 128)
+    with pytest.raises(ParameterError, match="max_periods"):
+        periodic_state(params, grid, max_periods=200)
+    settled = settled_state(params, grid)
+    assert settled.periodicity <= 1e-9 and settled.periods_marched < 200
+    assert np.max(np.abs(settled.density.sum(axis=1) / grid.nz - 1.0)) < 1e-10
+
+
+@pytest.mark.heavy
+def test_a_bed_whose_bouncing_doubles_its_period_is_analysed_over_two_periods() -> None:
+    """T = 2: the landing layer is dense enough that the flights alternate;
+    the state repeats every two drive periods, not every one."""
+    params = BedParameters(gamma=1.2, T=2.0)
+    grid = Grid.resolving(params, 0.5)
+    base = periodic_state(params, grid, tolerance=1e-9)
+    assert base.periods == 2 and base.periodicity <= 1e-9
+    assert base.states.shape == (2 * grid.steps + 1, 2 * grid.nz - 1)
+    half = np.max(np.abs(base.states[grid.steps] - base.states[0])) / np.max(base.states)
+    assert half > 1e-3
+    assert base.summary()["periods"] == 2
+    mode = floquet_modes(base, math.pi / 10.0, count=1).leading
+    assert mode.exponent == pytest.approx(math.log(abs(mode.multiplier)) / (4.0 * math.pi))
+
+
+def test_bad_parameters_name_themselves() -> None:
+    with pytest.raises(ParameterError, match="b"):
+        BedParameters(gamma=1.2, b=1.5)
+    with pytest.raises(ParameterError, match="nz"):
+        Grid(nz=2)
+    with pytest.raises(ParameterError, match="gamma"):
+        BedParameters(gamma=-1.0)
+
+
+@pytest.mark.heavy
+def test_a_map_column_halves_its_step_where_the_stages_fail(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A viscous bed (R = 1) on a twentieth of the resolving grid: at Gamma = 3
+    the stages do not converge with 32 steps a period; the column computes
+    that drive again with 64."""
+    bed = BedParameters(gamma=1.0, R=1.0)
+    points = column(bed, "H", 10.0, [2.0, 3.0], [1], 10.0, "slip", 0.05)
+    coarse = Grid.resolving(BedParameters(gamma=3.0, R=1.0), 0.05)
+    assert points[0]["grid"] == [coarse.nz, coarse.steps] and points[0]["exponents"]["1"] < 0
+    assert points[1]["grid"] == [coarse.nz, 2 * coarse.steps]
+    # The same number as that grid's own, from the same start
+    direct = pde_maps.settled_state(BedParameters(gamma=3.0, R=1.0),
+                                    Grid(coarse.nz, 2 * coarse.steps))
+    exponent = floquet_modes(direct, math.pi / 10.0, count=2).leading.exponent
+    assert points[1]["exponents"]["1"] == pytest.approx(exponent, rel=1e-9)
+
+    # A step that is still too long once halved is a point's named failure
+    monkeypatch.setattr(pde_maps, "_REFINEMENTS", 1)
+    failed = column(bed, "H", 10.0, [3.0], [1], 10.0, "slip", 0.025)[0]
+    assert "exponents" not in failed
+    assert failed["failed"].startswith("grid = '16 cells, 32 steps a period' is out of range")
+
+
+@pytest.mark.heavy
+def test_a_map_point_that_grows_on_a_coarse_grid_is_decided_on_the_resolving_grid(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """At R = 40, Gamma = 1.6 half the resolving grid gave m = 2 a growing
+    exponent (+0.0067) that the resolving grid does not (-0.036).  Here the
+    coarse grid's exponents are shifted up by hand, so that the point must be
+    computed again; the resolving grid's own exponents are the ones kept."""
+    bed = BedParameters(gamma=1.2, R=1.0)
+    resolving = Grid.resolving(bed, 1.0)
+    honest = pde_maps.pde_stability
+
+    def coarse_grows(params, modes, L, sides, grid, **kw):  # type: ignore[no-untyped-def]
+        result = honest(params, modes, L, sides, grid, **kw)
+        if grid.nz >= resolving.nz:
+            return result
+        shifted = [SimpleNamespace(m=e.m, exponent=e.exponent + 1.0, modes=e.modes)
+                   for e in result.exponents]
+        return SimpleNamespace(base=result.base, exponents=shifted,
+                               largest=max(shifted, key=lambda e: e.exponent))
+
+    monkeypatch.setattr(pde_maps, "pde_stability", coarse_grows)
+    point = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 0.5)[0]
+    direct = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 1.0)[0]
+    assert point["grid"] == [resolving.nz, resolving.steps]
+    assert point["coarse_largest"] > 0 > point["largest"] == direct["largest"]
