@@ -75,10 +75,10 @@ def run_column(out: Path, gamma: float, form: str, nz: int, step_divisor: int) -
                   averageFrom=18, writeEvery=10, equationForm=form,
                   maxCo=TEMPLATE_MAX_CO / step_divisor,
                   maxAcousticCo=TEMPLATE_MAX_ACOUSTIC_CO / step_divisor)
-        start = time.process_time()
+        start = time.monotonic()
         subprocess.run(["./Allrun"], cwd=case, env=environ_with_foam(), check=True,
                        capture_output=True)
-        print(f"  {case.name}: {time.process_time() - start:.0f} s", flush=True)
+        print(f"  {case.name}: {time.monotonic() - start:.0f} s", flush=True)
     measures = dict(measure_column(case))
     log = (case / "log.vibratedBedFoam").read_text()
     measures["steps"] = log.count("\nTime = ")

@@ -10,12 +10,12 @@ if (pimple.nCorrPISO() <= 1)
     tUEqn.clear();
 }
 
-// The face density of the mass flux, harmonic by default (interpolate(rho)):
+// The face density of the mass flux, harmonic by default (massFlux(rho)):
 // second order, and never above twice the thinner cell's, which keeps a
 // dilute layer from being emptied by its dense neighbour.  Body force and
 // enthalpy gradient share it, so that a resting bed in the discrete
 // balance snGrad(e) = g.n carries no flux.
-const surfaceScalarField rhof("rhof", fvc::interpolate(rho, "interpolate(rho)"));
+const surfaceScalarField rhof("rhof", fvc::interpolate(rho, "massFlux(rho)"));
 const surfaceScalarField rhorAUf("rhorAUf", rhof*rAUf);
 const surfaceScalarField phivg("phivg", rAUf*(bodyForce & mesh.Sf()));
 // The face velocity keeps its own history, as the staggered velocity of the

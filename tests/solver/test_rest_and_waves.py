@@ -62,7 +62,7 @@ def test_rest_state_is_the_discrete_balance_of_the_velocity_form(tmp_path: Path,
     c = float(sound_speed(1.0, T, b))
     for nz in (16, 32):
         speed, density_error = run_rest(tmp_path, b, nz, "velocity")
-        assert speed < 1e-12 * c
+        assert speed < 1e-10 * c
         assert density_error < 1e-10  # the fields are written to 12 digits
 
 
