@@ -50,7 +50,7 @@ def test_the_column_at_64_cells_has_the_pde_state_in_the_velocity_form_only(
     amplitude and phase, 1% below it in the density ratio).
 
     Measured (README): velocity form 22.42, 3.5056, -0.2941; momentum form
-    20.75, 3.4952, -0.0676; PDE 22.79, 3.5125, -0.2922 (resolved: 23.01,
+    20.90, 3.5039, -0.0725; PDE 22.79, 3.5125, -0.2922 (resolved: 23.01,
     3.512, -0.293).  The momentum form's captured shocks carry momentum
     jumps: its phase is 0.22 rad off.
     """
