@@ -25,6 +25,13 @@ const surfaceScalarField phivg("phivg", rAUf*(bodyForce & mesh.Sf()));
 // ring (at Gamma = 2 the landing layer peaked at 1.4 times the resolved
 // density at 64 cells; with its history, 1.1, and the time step converged).
 surfaceScalarField faceHistory("faceHistory", phiv.oldTime() - fvc::flux(U.oldTime()));
+if (ddtUScheme == "backward")
+{
+    // Asked for from the first step on, so that the second old level holds
+    // the step before the last when backward first takes it (made at that
+    // step, it would be a copy of the last, a first-order error)
+    phiv.oldTime().oldTime();
+}
 if (twoOldLevels)
 {
     const scalar dt = runTime.deltaTValue();
@@ -93,9 +100,12 @@ while (pimple.correctNonOrthogonal())
 }
 
 const surfaceScalarField enthalpyForce(fvc::snGrad(e)*mesh.magSf());
-
-// The face velocity, whose direction upwinds the advection's K
 phiv = phivHbyA + phivg - rAUf*enthalpyForce;
 
-U = HbyA + rAU*reconstruct((bodyForce & mesh.Sf()) - enthalpyForce);
+// The face velocity is the one velocity: the cells take theirs from it.  A
+// cell velocity of its own (HbyA + rAU reconstruct(forces)) leaves the
+// difference of face and cell velocities to itself: with the faces'
+// history it grew between slip walls (multiplier 1.23 at 32 x 32, Gamma =
+// 1.6, where the PDE has 0.75), and without it the landing shock rang.
+U = reconstruct(phiv);
 U.correctBoundaryConditions();
