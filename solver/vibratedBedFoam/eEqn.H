@@ -22,8 +22,9 @@ const surfaceScalarField phivg("phivg", rAUf*(bodyForce & mesh.Sf()));
 // model's 1D scheme does: the cell history that HbyA interpolates to the
 // faces is replaced by the faces' own.  Rebuilt from the cell velocities
 // at every step, a face velocity lets the cells behind a captured shock
-// ring (at Gamma = 2 the landing layer peaked at 1.4 times the resolved
-// density at 64 cells; with its history, 1.1, and the time step converged).
+// ring: at Gamma = 2 the landing layer peaked at 1.42 times the resolved
+// density at 64 cells; with its history, and the cell velocities taken
+// from the faces (below), at 1.005.
 surfaceScalarField faceHistory("faceHistory", phiv.oldTime() - fvc::flux(U.oldTime()));
 if (ddtUScheme == "backward")
 {

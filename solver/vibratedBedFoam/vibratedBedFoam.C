@@ -43,12 +43,15 @@ Description
     than a cell keeps the model's jumps: a layer landing at Mach M is
     compressed about exp(M^2/2)-fold, not M^2-fold.  An enthalpy equation
     takes the place of the pressure equation, with a harmonic face density
-    in the mass flux, and the face velocities keep their own history (a
-    staggered velocity, as in the model's 1D scheme in pyanalysis).  Against
-    the resolved 1D state at 64 cells in z it has the centre probe's phase to
-    0.001 rad where the momentum form is 0.23 rad off (README).  Its
-    advection is explicit: it needs flow Courant numbers below 1 and is not
-    yet the default (README: what it does not yet do).
+    in the mass flux.  The face velocity is the one velocity, as in a
+    staggered scheme (the model's 1D scheme in pyanalysis is one): it keeps
+    its own history, and the cells take theirs from it by reconstruction.
+    Against the resolved 1D state at 64 cells in z it has the centre probe's
+    phase to 0.004 rad where the momentum form is 0.22 rad off, and the
+    landing layer's density to 0.5% where the momentum form is 21% short
+    (Gamma = 2; README).  It is not yet the default (README: what it does
+    not yet do): its advection is explicit, and at a flow Courant limit of
+    10 or at R = 1000 it fails where the momentum form stays bounded.
 
     In both, the density is advanced by continuity with the final mass flux,
     so that the total mass is conserved to round-off, and P follows from the

@@ -36,6 +36,19 @@ def test_slowest_odd_mode_approaches_the_pde_exponent(tmp_path: Path) -> None:
     assert abs(solver.exponents[0] - pde) < 0.005
 
 
+@pytest.mark.slow
+def test_the_velocity_forms_slowest_odd_mode_is_real_as_the_pdes(tmp_path: Path) -> None:
+    """Measured: 0.785 real (-0.0385) at 32 x 32, the next 0.694 real; the PDE
+    -0.0460 (0.749, real), the next real too.  The momentum form's is a
+    complex pair there (0.780 +- 0.090i)."""
+    pde = pde_stability(BedParameters(gamma=GAMMA), [1]).exponents[0].exponent
+    solver = solver_floquet(tmp_path, {"Gamma": GAMMA, "sideWalls": "slip", "nx": 32, "nz": 32,
+                                       "equationForm": "velocity"},
+                            settle_periods=20, count=2, symmetry="odd")
+    assert solver.kinds[0] == "real positive"
+    assert abs(solver.exponents[0] - pde) < 0.01
+
+
 def _column(path: Path, form: str) -> ColumnMeasures:
     case = make_case(path, Gamma=1.2, sideWalls="cyclic", nx=4, nz=64, periods=20,
                      averageFrom=18, writeEvery=10, equationForm=form)
@@ -49,7 +62,7 @@ def test_the_column_at_64_cells_has_the_pde_state_in_the_velocity_form_only(
     PDE's periodic state on 128 cells (within 0.001 of its limit in the probe's
     amplitude and phase, 1% below it in the density ratio).
 
-    Measured (README): velocity form 22.42, 3.5056, -0.2941; momentum form
+    Measured (README): velocity form 22.47, 3.5050, -0.2891; momentum form
     20.90, 3.5039, -0.0725; PDE 22.79, 3.5125, -0.2922 (resolved: 23.01,
     3.512, -0.293).  The momentum form's captured shocks carry momentum
     jumps: its phase is 0.22 rad off.
