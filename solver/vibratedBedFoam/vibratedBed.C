@@ -35,9 +35,21 @@ Foam::vibratedBed::vibratedBed(const fvMesh& mesh)
     plateContact_(dict_.getOrDefault("plateContact", false)),
     drivePeak_(0),
     speedBoundFactor_(dict_.getOrDefault<scalar>("speedBoundFactor", 10)),
-    resting_(true),
-    gap_(0),
-    gapRate_(0)
+    blockState_
+    (
+        IOobject
+        (
+            "plateContact",
+            mesh.time().timeName(),
+            "uniform",
+            mesh,
+            IOobject::READ_IF_PRESENT,
+            plateContact_ ? IOobject::AUTO_WRITE : IOobject::NO_WRITE
+        )
+    ),
+    resting_(blockState_.getOrDefault("resting", true)),
+    gap_(blockState_.getOrDefault<scalar>("gap", 0)),
+    gapRate_(blockState_.getOrDefault<scalar>("gapRate", 0))
 {
     // Each parameter must lie where the model is defined; name the one that
     // does not, with its allowed range.
@@ -245,6 +257,9 @@ Foam::dimensionedVector Foam::vibratedBed::bodyForce()
                 gapRate_ = 0;
             }
         }
+        blockState_.set("resting", resting_);
+        blockState_.set("gap", gap_);
+        blockState_.set("gapRate", gapRate_);
         if (resting_)
         {
             return dimensionedVector("bodyForce", dimAcceleration, Zero);

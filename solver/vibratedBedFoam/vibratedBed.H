@@ -81,7 +81,10 @@ class vibratedBed
         //- Largest speed, in units of the fastest speed of the model
         scalar speedBoundFactor_;
 
-        //- State of the bouncing block (plateContact only)
+        //- State of the bouncing block (plateContact only), written with
+        //  every time to <time>/uniform/plateContact and read back on a
+        //  restart, so that a block in flight goes on flying
+        IOdictionary blockState_;
         bool resting_;
         scalar gap_;
         scalar gapRate_;

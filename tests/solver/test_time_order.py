@@ -8,6 +8,7 @@ cancels from the difference of two successive runs, which falls as dt^p.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -149,3 +150,28 @@ def test_the_bouncing_scene_converges_faster_in_time_with_backward(tmp_path: Pat
     assert np.all(backward[1] < backward[0])
     # ... and backward's steps move them less than Euler's, by at least 1.5
     assert np.all(backward < euler / 1.5)
+
+
+def test_a_restart_in_flight_keeps_the_plate_contact_state(tmp_path: Path) -> None:
+    """With plateContact, a run stopped while the bed flies (0.3 of a period
+    after the start of the second, Gamma = 1.2: launched at 0.157 of a period,
+    landing later) and continued agrees with the run that was never stopped:
+    the block's state is read back from <time>/uniform/plateContact.  Without
+    it the block restarted as resting and launched again at once."""
+    settings = dict(Gamma=1.2, plateContact=True, nx=16, nz=16, averageFrom=0.5,
+                    writeEvery=1.3, timeScheme="backward")
+    straight = make_case(tmp_path / "straight", periods=2.6, **settings)
+    run_case(straight)
+    stopped = make_case(tmp_path / "stopped", periods=1.3, **settings)
+    run_case(stopped)
+    first = list_times(stopped)[-1]
+    state = (stopped / first / "uniform" / "plateContact").read_text()
+    assert re.search(r"^resting\s+(0|false|no);", state, flags=re.M), state
+    continue_run(stopped, periods=2.6)
+
+    # The same end, though the two runs may name it with different digits
+    last, end = list_times(straight)[-1], list_times(stopped)[-1]
+    assert float(end) == pytest.approx(float(last), rel=1e-12)
+    for name in ("rho", "U"):
+        a, b = read_field(straight, last, name), read_field(stopped, end, name)
+        assert np.abs(a - b).max() < 1e-9 * np.abs(a).max()
