@@ -51,8 +51,9 @@ EXPECTED = {
 }
 
 
-#: CPU limits above the default 120 s
-CPU_LIMITS = {"500 periods": 600}
+#: CPU limits above the default 120 s: 10 times the case's CPU time
+#: measured here (b rho0 0.99: 123 s; every other fast case: 0.6-11 s)
+CPU_LIMITS = {"500 periods": 600, "b rho0 0.99": 1250}
 
 
 def _case(name: str) -> pytest.param:
