@@ -38,6 +38,8 @@ from pyanalysis.errors import ParameterError, check_integer, check_positive
 __all__ = [
     "GrowthFit",
     "HISTORY_KINDS",
+    "ODD_MODES",
+    "signal_modes",
     "mode_signal",
     "per_period_rms",
     "FLOOR_DROP",
@@ -51,6 +53,24 @@ logger = logging.getLogger(__name__)
 
 #: What a sequence of per-window values does, in :func:`classify_history`.
 HISTORY_KINDS = ("growing", "saturated", "decaying")
+
+
+#: The modes odd about x = L/2 that modeProjection writes (wavenumber
+#: m pi/L): between walls cos(m pi x/L) for odd m; in a periodic box the
+#: sine parts of the even m, the only wavelengths that divide L.
+ODD_MODES = {False: (1, 3), True: (2, 4)}
+
+
+def signal_modes(m: int | None, periodic: bool) -> tuple[int, ...]:
+    """The modes (wavenumber m pi/L) in the growth signal of :func:`mode_signal`:
+    the seeded mode ``m``, or every odd mode for a seed odd about x = L/2."""
+    if m is None:
+        return ODD_MODES[periodic]
+    m = check_integer("m", m, 1)
+    if periodic and m % 2:
+        raise ParameterError("m", m, "an even m with cyclic sides",
+                             "only wavelengths that divide L fit a periodic box")
+    return (m,)
 
 
 def mode_signal(columns: Mapping[str, NDArray[np.float64]], m: int | None,
@@ -81,16 +101,13 @@ def mode_signal(columns: Mapping[str, NDArray[np.float64]], m: int | None,
                                  + ", ".join(c for c in columns if c.endswith("(rho)")))
         return np.asarray(columns[name], dtype=float)
 
+    modes = signal_modes(m, periodic)
     if m is not None:
-        m = check_integer("m", m, 1)
-        if periodic and m % 2:
-            raise ParameterError("m", m, "an even m with cyclic sides",
-                                 "only wavelengths that divide L fit a periodic box")
         if periodic:
             return (f"rho mode m = {m} over the box",
                     np.hypot(column(f"cos{m}(rho)"), column(f"sin{m}(rho)")))
         return f"rho mode m = {m} over the box", np.abs(column(f"cos{m}(rho)"))
-    odd = ([f"sin{m}(rho)" for m in (2, 4)] if periodic else [f"cos{m}(rho)" for m in (1, 3)])
+    odd = [f"{'sin' if periodic else 'cos'}{k}(rho)" for k in modes]
     parts = [column(name) for name in odd if name in columns]
     if not parts:
         raise ParameterError("modes", sorted(columns), f"the odd modes {', '.join(odd)}")

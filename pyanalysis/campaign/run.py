@@ -56,7 +56,7 @@ __all__ = ["Measure", "NOT_MEASURABLE", "CampaignSummary", "prepare_case", "run_
 logger = logging.getLogger(__name__)
 
 #: ``measure(case folder, spec) -> dict`` of JSON-ready measures of a run.
-Measure = Callable[[Path, CaseSpec], dict[str, Any]]
+Measure = Callable[[Path, CaseSpec], Mapping[str, Any]]
 #: The failure of a case that ran but could not be measured.
 NOT_MEASURABLE = "not measurable"
 _MAKING = ".making-"

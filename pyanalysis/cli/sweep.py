@@ -118,6 +118,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--animate", default=None, metavar="CASE",
                    help="case to animate over one period (default: the sweep's highest Gamma)")
     p.add_argument("--frames", type=int, default=16, help="frames of the animation (default 16)")
+    p.add_argument("--pde-fineness", type=float, default=1.0, metavar="F",
+                   help="grid of the PDE exponents over the resolving one (default 1; they are "
+                        "kept in RUNDIR/pde_exponents.json for the next report)")
+    p.add_argument("--workers", type=int, default=2,
+                   help="processes for the PDE exponents (default 2)")
     p.set_defaults(func=_cmd_report)
 
 
@@ -237,10 +242,13 @@ def _cmd_onset(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    from pyanalysis.experiments.sweep_report import gather
     from pyanalysis.reports.sweep import write_report
 
     if not args.rundir.is_dir():
         raise ParameterError("RUNDIR", str(args.rundir), "an existing sweep folder")
-    path = write_report(args.rundir, animate=args.animate, frames=args.frames)
+    report = gather(args.rundir, animate=args.animate, frames=args.frames,
+                    pde_fineness=args.pde_fineness, workers=args.workers)
+    path = write_report(report, args.rundir)
     print(f"wrote {path}")
     return 0

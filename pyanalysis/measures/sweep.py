@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, TypedDict
 
 import numpy as np
 
@@ -25,7 +25,8 @@ from pyanalysis.foam.fields import box_field, list_times, read_field
 from pyanalysis.foam.tables import read_mode_projection, read_total_mass
 from pyanalysis.measures.scene import MeanFlow, measure_scene
 
-__all__ = ["MEAN_FLOW_VTU", "Seeded", "growth_signal", "measure_case", "export_mean_flow"]
+__all__ = ["MEAN_FLOW_VTU", "Seeded", "GrowthRecord", "CaseMeasures", "growth_signal",
+           "measure_case", "export_mean_flow"]
 
 logger = logging.getLogger(__name__)
 
@@ -36,6 +37,51 @@ MEAN_FLOW_VTU = "meanFlow.vtu"
 #: -0.049 per unit time at 32 x 32, Gamma = 1.6) over periods 4-12 than
 #: about the settled state, where the PDE's Floquet exponent is -0.046.
 SKIP_PERIODS = 10
+
+
+class GrowthRecord(TypedDict):
+    """How a case's growth exponent was fitted: the signal, the window of
+    periods (None without a fit, and then ``no_result`` says why) and the
+    per-period RMS it was fitted to."""
+
+    signal: str
+    first_period: int | None
+    last_period: int | None
+    no_result: str | None
+    period_end_time: list[float]
+    period_rms: list[float]
+
+
+class CaseMeasures(TypedDict):
+    """The measures of one sweep case, as its row of ``results.json`` holds them.
+
+    Growth exponents are per unit of the case's time; ``A_windows`` is the
+    scene's per-window history (:func:`pyanalysis.measures.scene.measure_scene`).
+    """
+
+    Gamma: float
+    sideWalls: str
+    mesh: str
+    periods: float
+    A: float
+    A_trend: str
+    A_windows: list[dict[str, Any]]
+    rolls: int
+    q_rolls: float | None
+    growth_exponent: float | None
+    growth_stderr: float | None
+    growth_residual: float | None
+    growth: GrowthRecord
+    probe_omega: float
+    probe_amplitude: float
+    mach_max: float
+    density_ratio: float
+    mean_density_ratio: float
+    mass_drift: float
+    cells: int
+    steps: int
+    cell_steps: int
+    wall_time_s: float | None
 
 
 class Seeded(Protocol):
@@ -84,7 +130,7 @@ def export_mean_flow(run_dir: Path, time_name: str, mean: MeanFlow, nx: int, nz:
     meshio.write(path, meshio.Mesh(points, [("quad", quads)], cell_data=data))
 
 
-def measure_case(run_dir: Path, spec: Seeded | None = None) -> dict[str, Any]:
+def measure_case(run_dir: Path, spec: Seeded | None = None) -> CaseMeasures:
     """JSON-ready measures of a finished sweep case.
 
     Parameters
@@ -96,12 +142,9 @@ def measure_case(run_dir: Path, spec: Seeded | None = None) -> dict[str, Any]:
 
     Returns
     -------
-    dict
-        Flat numbers for the table (``A``, ``A_trend``, ``rolls``, ``q_rolls``,
-        ``growth_exponent``, ``growth_stderr``, ``growth_residual``,
-        ``probe_omega``, ``probe_amplitude``, ``mach_max``, ``density_ratio``,
-        ``mass_drift``, ``cells``, ``steps``, ``cell_steps``, ``wall_time_s``)
-        and nested detail (``A_windows``, ``growth`` with the per-period RMS).
+    CaseMeasures
+        Flat numbers for the table and nested detail (``A_windows``,
+        ``growth`` with the per-period RMS).
     """
     run_dir = Path(run_dir)
     scene = measure_scene(run_dir, run_dir.name)
@@ -135,7 +178,7 @@ def measure_case(run_dir: Path, spec: Seeded | None = None) -> dict[str, Any]:
         "growth_residual": fit.residual,
         "growth": {"signal": signal, "first_period": fit.first_period,
                    "last_period": fit.last_period, "no_result": fit.reason,
-                   "period_end_time": ends, "period_rms": rms},
+                   "period_end_time": ends.tolist(), "period_rms": rms.tolist()},
         "probe_omega": s["probe"]["omega_over_drive"], "probe_amplitude": s["probe"]["amplitude"],
         "mach_max": s["mach"]["max"], "density_ratio": s["density_ratio"]["max"],
         "mean_density_ratio": float(rho_mean.max() / rho_mean.min()),

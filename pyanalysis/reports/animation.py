@@ -34,21 +34,27 @@ def draw_period(period: PeriodFrames, out_gif: Path) -> Path:
     vmax = max(float(d[1].max()) for d in data)
     image = ax.imshow(data[0][1], origin="lower", extent=(0, L, 0, H), cmap="viridis",
                       vmin=0, vmax=vmax)
-    fig.colorbar(image, ax=ax, label="rho")
+    fig.colorbar(image, ax=ax, label=r"$\rho$")
     step = max(1, nx // 16)
     x = (np.arange(nx) + 0.5) * L / nx
     z = (np.arange(nz) + 0.5) * H / nz
+    # One arrow length for the whole film, keyed to a round speed near the largest
+    speed = max(float(np.hypot(d[2][..., 0], d[2][..., 2]).max()) for d in data)
+    key = float(10 ** np.floor(np.log10(speed))) if speed > 0 else 1.0
     arrows = ax.quiver(x[::step], z[::step], data[0][2][::step, ::step, 0],
-                       data[0][2][::step, ::step, 2], color="white", scale=40)
-    title = ax.set_title("")
-    ax.set_xlabel("x")
-    ax.set_ylabel("z")
+                       data[0][2][::step, ::step, 2], color="white", scale=10 * key,
+                       scale_units="width")
+    ax.quiverkey(arrows, 0.8, 1.06, key, rf"$|U|$ = {key:g} g/$\omega$", labelpos="E",
+                 coordinates="axes", fontproperties={"size": 7})
+    title = ax.set_title("", loc="left", fontsize=8)
+    ax.set_xlabel("x (g/$\\omega^2$)")
+    ax.set_ylabel("z (g/$\\omega^2$)")
 
     def draw(i: int) -> Any:
         t, rho, U = data[i]
         image.set_data(rho)
         arrows.set_UVC(U[::step, ::step, 0], U[::step, ::step, 2])
-        title.set_text(f"Gamma = {params.Gamma:g}, "
+        title.set_text(rf"$\Gamma$ = {params.Gamma:g}, {nx}x{nz}, "
                        f"phase t/T = {t / params.period - period.start:.2f}")
         return image, arrows, title
 

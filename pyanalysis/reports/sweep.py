@@ -1,18 +1,20 @@
 """Report on the sweeps and onset searches in a folder: report.md and figures.
 
-Reads every ``results.json`` (a sweep) and ``onset.json`` (an onset search)
-under the folder and sets them against the linear theory of
-:mod:`pyanalysis.theory` for the same R, T, L and chi:
+Draws what :func:`pyanalysis.experiments.sweep_report.gather` hands it (the
+cases, the three linear theories at each case's own parameters and mode, one
+period as a film); nothing here runs or reads a case:
 
 - ``amplitude.png``: the circulation amplitude A against Gamma per side-wall
-  choice, with the averaged and Floquet Gamma_c marked (and the paper's);
-- ``growth.png``: the growth exponents fitted to the seeded runs beside the
-  largest Floquet exponents of the modes the box allows;
+  choice, with the averaged and eq. 9 Gamma_c marked (and the paper's);
+- ``growth.png``: per side-wall choice, the growth exponents fitted to the
+  seeded runs beside the averaged theory, eq. 9 and the PDE of this model at
+  the same wavenumbers;
 - ``wavenumber.png``: the rolls' wavenumber against the most unstable q_m;
 - ``animation.gif``: one period of one case (density and velocity);
-- ``report.md``: the tables, the Gamma_c table, the acoustic frequencies of
-  the box beside the drive's, every disagreement with its numbers, and the
-  cases that failed with their reasons.
+- ``report.md``: the method (from the measures' own settings), the Gamma_c
+  table, a table of each simulated exponent beside the three theories, the
+  acoustic frequencies of the box beside the drive's, every disagreement
+  with its numbers, and the cases that failed with their reasons.
 
 The figures are :mod:`pyanalysis.reports.sweep_figures`'s, the animation
 :mod:`pyanalysis.reports.animation`'s.
@@ -20,8 +22,6 @@ The figures are :mod:`pyanalysis.reports.sweep_figures`'s, the animation
 
 from __future__ import annotations
 
-import json
-import logging
 import math
 from pathlib import Path
 from typing import Any
@@ -29,12 +29,11 @@ from typing import Any
 import numpy as np
 
 from pyanalysis.analysis.onset_search import bifurcation_fit
-from pyanalysis.campaign.onset import ONSET_FILE
-from pyanalysis.campaign.results import RESULTS, manifest_path, read_results
 from pyanalysis.continuum import sound_speed
-from pyanalysis.errors import ParameterError, check_integer
-from pyanalysis.experiments.animation import run_period
+from pyanalysis.errors import check_integer
+from pyanalysis.experiments.sweep_report import SweepReport, TheoryPoint, simulated_rate
 from pyanalysis.jsonout import write_text
+from pyanalysis.measures.sweep import SKIP_PERIODS
 from pyanalysis.reports.animation import draw_period
 from pyanalysis.reports.sweep_figures import (
     PAPER_GAMMA_C,
@@ -42,69 +41,8 @@ from pyanalysis.reports.sweep_figures import (
     plot_growth,
     plot_wavenumber,
 )
-from pyanalysis.theory import ModelParameters, floquet_peak, onset
 
-__all__ = ["collect", "theory_onsets", "acoustic_frequencies", "write_report"]
-
-logger = logging.getLogger(__name__)
-
-
-def collect(rundir: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]],
-                                   list[dict[str, Any]]]:
-    """The done and the failed cases of every sweep under ``rundir``, and every onset search.
-
-    Returns
-    -------
-    cases : list of dict
-        Each done case's measures plus ``case`` (its folder), ``sweep`` (the
-        sweep folder, relative) and ``onset_search`` (whether an onset search
-        made it).
-    failed : list of dict
-        Each failed case's ``case``, ``sweep`` and ``reason``.
-    onsets : list of dict
-        The contents of each ``onset.json``.
-
-    Raises
-    ------
-    ParameterError
-        For a table or an ``onset.json`` that is not whole JSON.
-    """
-    cases, failed, onsets = [], [], []
-    for path in sorted(rundir.rglob(RESULTS)):
-        table = read_results(path.parent)
-        campaign = table.get("campaign", {})
-        if "study" in campaign or "extremes" in campaign:
-            continue  # campaigns of other measures
-        where = {"sweep": str(path.parent.relative_to(rundir)),
-                 "onset_search": bool(campaign.get("onset_search"))}
-        for name, row in table["cases"].items():
-            if row and row.get("status") == "done":
-                cases.append(row["measures"] | {"case": str(path.parent / name)} | where)
-            elif row:
-                failed.append({"case": name, "reason": row.get("reason", "")} | where)
-    for path in sorted(rundir.rglob(ONSET_FILE)):
-        try:
-            onsets.append(json.loads(path.read_text()) | {"folder": str(path.parent)})
-        except json.JSONDecodeError as exc:
-            raise ParameterError("onset", str(path), "a whole onset.json",
-                                 f"it is not valid JSON ({exc}); run the search again") from None
-    return cases, failed, onsets
-
-
-def _model(manifest_params: dict[str, Any], m: int) -> ModelParameters:
-    p = manifest_params
-    return ModelParameters(R=float(p["R"]), T=float(p["T"]), L=float(p["L"]),
-                           chi=float(p["chi"]), m=m)
-
-
-def theory_onsets(params: dict[str, Any]) -> dict[str, dict[str, float]]:
-    """Averaged and Floquet Gamma_c and q_c for m = 1 and m = 2 (the lowest periodic mode)."""
-    result: dict[str, dict[str, float]] = {}
-    for m in (1, 2):
-        for method in ("averaged", "floquet"):
-            r = onset(_model(params, m), method=method)
-            result[f"{method} m={m}"] = {"gamma_c": r.gamma_c, "q_c": r.q_c}
-    return result
+__all__ = ["acoustic_frequencies", "write_report"]
 
 
 def acoustic_frequencies(params: dict[str, Any], count: int = 3) -> dict[str, list[float]]:
@@ -121,22 +59,6 @@ def acoustic_frequencies(params: dict[str, Any], count: int = 3) -> dict[str, li
     return {"vertical": (n * math.pi * c / H).tolist(),
             "horizontal": (horizontal * n * math.pi * c / L).tolist(),
             "sound_speed": [c]}
-
-
-def _params_of(case: str) -> dict[str, Any]:
-    """A case's parameters, from its manifest beside it."""
-    path = manifest_path(Path(case).parent, Path(case).name)
-    return json.loads(path.read_text())["parameters"]
-
-
-def _by_side(cases: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
-    sides: dict[str, list[dict[str, Any]]] = {}
-    for c in cases:
-        if not c["onset_search"]:
-            sides.setdefault(c["sideWalls"], []).append(c)
-    for rows in sides.values():
-        rows.sort(key=lambda c: c["Gamma"])
-    return sides
 
 
 #: A fitted exponent counts towards a sign change only with a residual of
@@ -161,11 +83,6 @@ def _sign_change(rows: list[dict[str, Any]]) -> float | None:
     return None
 
 
-def _floquet_curves(params: dict[str, Any], gammas: np.ndarray) -> dict[int, np.ndarray]:
-    return {m: np.array([floquet_peak(float(g), _model(params, m)).value for g in gammas])
-            for m in (1, 2)}
-
-
 def _fmt(value: Any, spec: str = ".3g") -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
@@ -174,30 +91,72 @@ def _fmt(value: Any, spec: str = ".3g") -> str:
 
 def _sweep_table(rows: list[dict[str, Any]]) -> list[str]:
     lines = ["| Gamma | A | A trend | rolls | q rolls | growth exponent | +- | fit residual | "
-             "probe omega/drive | Mach max | rho max/min | mass drift |",
-             "|" + "---|" * 12]
+             "fit periods | probe omega/drive | Mach max | rho max/min | mass drift |",
+             "|" + "---|" * 13]
     for r in rows:
+        fit = r["growth"]
+        periods = (f"{fit['first_period']}-{fit['last_period']}"
+                   if fit.get("first_period") is not None else "-")
         lines.append("| " + " | ".join([
             _fmt(r["Gamma"], ".3f"), _fmt(r["A"]), r["A_trend"], _fmt(r["rolls"]),
             _fmt(r["q_rolls"]), _fmt(r["growth_exponent"], ".2e"), _fmt(r["growth_stderr"], ".1e"),
-            _fmt(r["growth_residual"], ".2f"), _fmt(r["probe_omega"], ".4f"),
+            _fmt(r["growth_residual"], ".2f"), periods, _fmt(r["probe_omega"], ".4f"),
             _fmt(r["mach_max"], ".2f"), _fmt(r["density_ratio"], ".1f"),
             _fmt(r["mass_drift"], ".1e")]) + " |")
     return lines
 
 
-def write_report(rundir: str | Path, animate: str | None = None, frames: int = 16) -> Path:
+def _method(report: SweepReport) -> list[str]:
+    """The report's method text, from the measures' own records and settings."""
+    p = report.params
+    signals = sorted({c["growth"]["signal"] for rows in report.sides.values() for c in rows})
+    return [f"Model: R = {p['R']}, T = {p['T']}, L = {p['L']}, H = {p['H']}, b = {p['b']}, "
+            f"chi = {p['chi']}, rho0 = {p['rho0']}; mesh and run length per sweep below. "
+            "A is max |psi| of the period-averaged mass flux. The growth exponent is fitted "
+            "to the root mean square, period by period, of the seeded density mode projected "
+            f"over the whole box ({'; '.join(signals)}), over the longest run of whole periods "
+            f"after period {SKIP_PERIODS} that lies on an exponential "
+            "(`pyanalysis.analysis.growth.fit_growth`); the periods of each fit are in the "
+            "sweep tables. Exponents are per unit time, in units of omega.", "",
+            "The theories are evaluated at each case's own parameters and for the "
+            "wavenumbers its signal measures (k = m pi/L; the largest over them): the averaged "
+            "theory's sigma_eff (eq. 11, a sign criterion, not a rate) and its rate (the "
+            "time-weighted mean of Re sigma_+), and the Floquet exponent of eq. 9, each "
+            "maximised over the vertical wavenumber q; and the exponent of this model's own "
+            "equations about the x-uniform bouncing state at the same k "
+            f"(`theory pde`, {report.pde_fineness:g} times the resolving grid). No-slip walls "
+            "have no x-uniform state: for them the PDE column is the slip box's, a reference "
+            "and not the same problem.", ""]
+
+
+def _theory_table(rows: list[dict[str, Any]], theories: list[TheoryPoint]) -> list[str]:
+    """Each simulated exponent beside the three theories at its own parameters."""
+    def mode(value: float | None, m: int, modes: tuple[int, ...]) -> str:
+        return _fmt(value, ".4f") + (f" (m = {m})" if len(modes) > 1 and value is not None
+                                     else "")
+
+    lines = ["| Gamma | simulated | +- | eq. 11 sigma_eff (max over q) | averaged rate | eq. 9 "
+             "| PDE of this model | PDE multiplier | simulated - PDE |", "|" + "---|" * 9]
+    for row, t in zip(rows, theories):
+        rate, err = simulated_rate(row)
+        diff = rate - t.pde if rate is not None and t.pde is not None else None
+        lines.append("| " + " | ".join([
+            _fmt(row["Gamma"], ".3f"), _fmt(rate, ".4f"), _fmt(err, ".1e"),
+            mode(t.sigma_eff, t.sigma_eff_m, t.modes), mode(t.averaged, t.averaged_m, t.modes),
+            mode(t.eq9, t.eq9_m, t.modes), mode(t.pde, t.pde_m, t.modes), t.pde_kind,
+            _fmt(diff, "+.4f")]) + " |")
+    return lines
+
+
+def write_report(report: SweepReport, rundir: str | Path) -> Path:
     """Write ``report.md`` and its figures into ``rundir``.
 
     Parameters
     ----------
+    report : SweepReport
+        What :func:`pyanalysis.experiments.sweep_report.gather` collected.
     rundir : path
-        A folder with sweeps and/or onset searches (searched recursively).
-    animate : str, optional
-        The case folder (relative to ``rundir``) to animate; by default the
-        highest-Gamma case of the first sweep.  ``""`` skips the animation.
-    frames : int
-        Frames of the animation.
+        The folder to write into.
 
     Returns
     -------
@@ -205,35 +164,15 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
         The report.
     """
     rundir = Path(rundir)
-    cases, failed, onset_runs = collect(rundir)
-    if not cases:
-        raise ParameterError("RUNDIR", str(rundir), "a folder with finished sweep cases")
-    params = _params_of(cases[0]["case"])
-    sides = _by_side(cases) or _by_side([c | {"onset_search": False} for c in cases])
-    theory = theory_onsets(params)
-    all_g = [c["Gamma"] for c in cases]
-    gammas = np.linspace(max(1.01, min(all_g)), min(3.2, max(all_g)), 41)
-    floquet = _floquet_curves(params, gammas)
+    sides, theory, params = report.sides, report.onsets, report.params
     plot_amplitude(rundir / "amplitude.png", sides, theory)
-    plot_growth(rundir / "growth.png", sides, gammas, floquet)
+    plot_growth(rundir / "growth.png", report)
     plot_wavenumber(rundir / "wavenumber.png", sides, float(params["L"]),
-                    lambda m: _model(params, m), gammas)
-    gif = None
-    if animate != "":
-        first = next(iter(sides.values()))
-        chosen = rundir / animate if animate else Path(first[-1]["case"])
-        try:
-            gif = draw_period(run_period(chosen, rundir / "animation", frames),
-                              rundir / "animation.gif")
-        except Exception as exc:  # the report is still worth writing without it
-            logger.warning("no animation of %s: %s", chosen, exc)
+                    float(params["R"]), float(params["T"]), float(params["chi"]), report.gammas)
+    gif = None if report.frames is None else draw_period(report.frames, rundir / "animation.gif")
 
-    md = ["# Gamma sweeps of the vibrated-bed model against the linear theory", ""]
-    md += [f"Model: R = {params['R']}, T = {params['T']}, L = {params['L']}, H = {params['H']}, "
-           f"b = {params['b']}, chi = {params['chi']}; mesh and run length per sweep below. "
-           "A is max |psi| of the period-averaged mass flux; the growth exponent is fitted "
-           "period by period to the part of v_z on the mid-height probe line that the seed "
-           "excited (odd about x = L/2, or mode m), over the later half of the run.", ""]
+    md = ["# Gamma sweeps of the vibrated-bed model against its linear theories", ""]
+    md += _method(report)
     md += ["## Onset Gamma_c", "",
            "| source | Gamma_c | note |", "|---|---|---|",
            f"| paper (averaged, m = 1) | {PAPER_GAMMA_C} | L = 10, Rh = T = 10 |"]
@@ -248,7 +187,7 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
         if len(rows) >= 4:
             character[side] = bifurcation_fit([r["Gamma"] for r in rows],
                                               [r["A"] for r in rows]).description
-    for o in onset_runs:
+    for o in report.onset_runs:
         mesh = f"{o['fixed'].get('nx', '?')}x{o['fixed'].get('nz', '?')}"
         md.append(f"| simulation bisection, {o['sideWalls']}, {mesh} | {_fmt(o['gamma_c'], '.3f')} | "
                   f"{o['message']}; {o['evaluations']} runs, {o['cell_steps']:.3g} cell-steps |")
@@ -258,10 +197,14 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
            "![wavenumber](wavenumber.png)", ""]
     if gif is not None:
         md += [f"![one period]({gif.name})", ""]
+    md += ["## Growth exponents against the three theories", ""]
+    for side, rows in sides.items():
+        md += [f"Side walls {side}, {rows[0]['mesh']}, {rows[0]['periods']:g} periods:", ""]
+        md += _theory_table(rows, report.theories[side]) + [""]
 
     md += ["## Acoustic frequencies of the box and the drive", ""]
     for side, rows in sides.items():
-        f = acoustic_frequencies(_params_of(rows[0]["case"]))
+        f = acoustic_frequencies(rows[0]["parameters"])
         md.append(f"- {side}: drive 1; vertical n pi c/H = "
                   + ", ".join(f"{v:.3f}" for v in f["vertical"]) + "; horizontal = "
                   + ", ".join(f"{v:.3f}" for v in f["horizontal"])
@@ -270,22 +213,22 @@ def write_report(rundir: str | Path, animate: str | None = None, frames: int = 1
                   + "to twice the drive (parametric resonance): "
                   + f"{min(f['vertical'] + f['horizontal'], key=lambda v: abs(v - 2)):.3f}.")
     md += ["", "## Comparison with the theory", ""]
-    md += _comparison(sides, theory, gammas, floquet, onset_runs)
+    md += _comparison(report)
     for side, rows in sides.items():
         md += ["", f"## Sweep, side walls {side}", ""] + _sweep_table(rows)
-    if failed:
-        md += ["", "## Failed cases", "", f"{len(failed)} case(s) failed and are left out above:",
+    if report.failed:
+        md += ["", "## Failed cases", "",
+               f"{len(report.failed)} case(s) failed and are left out above:",
                "", "| sweep | case | reason |", "|---|---|---|"]
-        md += [f"| {f['sweep']} | {f['case']} | {f['reason']} |" for f in failed]
+        md += [f"| {f['sweep']} | {f['case']} | {f['reason']} |" for f in report.failed]
     path = rundir / "report.md"
     write_text(path, "\n".join(md) + "\n")
     return path
 
 
-def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[str, float]],
-                gammas: np.ndarray, floquet: dict[int, np.ndarray],
-                onset_runs: list[dict[str, Any]]) -> list[str]:
+def _comparison(report: SweepReport) -> list[str]:
     """Statements with numbers: where simulation and theory agree and where not."""
+    sides, theory = report.sides, report.onsets
     lines = []
     for side, rows in sides.items():
         m = 2 if side == "cyclic" else 1
@@ -295,7 +238,7 @@ def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[s
         above = [r for r in rows if r["Gamma"] > gc]
         if below and above:
             lines.append(f"- {side}: A = {below[0]['A']:.3g} at Gamma = {below[0]['Gamma']:.2f} "
-                         f"(below the Floquet Gamma_c = {gc:.3f} for m = {m}) and "
+                         f"(below the eq. 9 Gamma_c = {gc:.3f} for m = {m}) and "
                          f"{above[-1]['A']:.3g} at Gamma = {above[-1]['Gamma']:.2f} (above): "
                          f"a ratio of {above[-1]['A'] / below[0]['A']:.3g}.")
         crossing = _sign_change(rows)
@@ -315,14 +258,9 @@ def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[s
                          f"at Gamma = {best['Gamma']:.2f}; no onset from the sweep.")
         elif crossing is not None:
             lines.append(f"- {side}: the exponent changes sign at Gamma = {crossing:.3f}, "
-                         f"against Floquet {gc:.3f} (m = {m}): a difference of "
+                         f"against eq. 9 {gc:.3f} (m = {m}): a difference of "
                          f"{crossing - gc:+.3f}.")
-        top = rows[-1]
-        fq = float(np.interp(top["Gamma"], gammas, floquet[m]))
-        if top["growth_exponent"] is not None:
-            lines.append(f"- {side}: at Gamma = {top['Gamma']:.2f} the simulated exponent is "
-                         f"{top['growth_exponent']:.2e} +- {_fmt(top['growth_stderr'], '.1e')}, "
-                         f"Floquet (m = {m}, max over q) {fq:.2e}.")
+        lines += _against_pde(side, rows, report.theories[side])
         rolls = [r for r in rows if r["q_rolls"]]
         largest = max(max(r["A"] for r in other) for other in sides.values())
         if max(r["A"] for r in rows) < 1e-2 * largest:
@@ -334,14 +272,34 @@ def _comparison(sides: dict[str, list[dict[str, Any]]], theory: dict[str, dict[s
             qs = sorted({round(r["q_rolls"], 3) for r in rolls})
             lines.append(f"- {side}: roll wavenumbers pi rolls/L seen: {qs}; the theory's q_m is a "
                          f"vertical wavenumber (0.4 at Gamma = 1.2 for m = 1), as the paper compares.")
-    for o in onset_runs:
+    for o in report.onset_runs:
         m = 2 if o["sideWalls"] == "cyclic" else 1
         gc = theory[f"floquet m={m}"]["gamma_c"]
         if o["found"]:
             lines.append(f"- bisection, {o['sideWalls']}: Gamma_c = {o['gamma_c']:.3f} against "
-                         f"Floquet {gc:.3f} and averaged "
+                         f"eq. 9 {gc:.3f} and averaged "
                          f"{theory[f'averaged m={m}']['gamma_c']:.3f} (m = {m}).")
         else:
             lines.append(f"- bisection, {o['sideWalls']}, {o['fixed'].get('nx')}x"
                          f"{o['fixed'].get('nz')}: {o['message']}.")
+    return lines
+
+
+def _against_pde(side: str, rows: list[dict[str, Any]],
+                 theories: list[TheoryPoint]) -> list[str]:
+    """How far the clean simulated exponents lie from the PDE's, and from eq. 9's."""
+    pairs = [(simulated_rate(r)[0], t) for r, t in zip(rows, theories) if _clean(r)]
+    pde = [(s, t.pde) for s, t in pairs if s is not None and t.pde is not None]
+    if not pde:
+        return [f"- {side}: no clean exponent to set against the PDE."]
+    diff = np.array([s - p for s, p in pde])
+    what = ("the slip box's PDE exponent (no-slip walls have no x-uniform state)"
+            if side == "noSlip" else "the PDE exponent at the same k")
+    lines = [f"- {side}: over {len(pde)} clean exponents, simulated minus {what} is "
+             f"{diff.min():+.4f} to {diff.max():+.4f} (median {np.median(diff):+.4f})."]
+    eq9 = [(s, t.eq9) for s, t in pairs if s is not None and t.eq9 is not None]
+    if eq9:
+        d9 = np.array([s - e for s, e in eq9])
+        lines.append(f"- {side}: simulated minus eq. 9 is {d9.min():+.4f} to {d9.max():+.4f} "
+                     f"over the {len(eq9)} of them with a flight (Gamma > 1).")
     return lines

@@ -128,7 +128,7 @@ def test_report_on_runs_too_short_to_fit_names_the_failed_case(tmp_path: Path) -
     run_campaign(diverging, out / "diverging", measure_case, progress=False)
     rows = read_results(out)["cases"].values()
     assert all(r["measures"]["growth_exponent"] is None for r in rows)
-    report = sweep("report", str(out), "--animate", "")
+    report = sweep("report", str(out), "--animate", "", "--pde-fineness", "0.25")
     assert report.returncode == 0, report.stderr
     text = (out / "report.md").read_text()
     assert "## Failed cases" in text and "| Gamma3 |" in text and "rho <= 0" in text

@@ -17,6 +17,7 @@ import pytest
 
 from pyanalysis.analysis.seeding import Seed
 from pyanalysis.campaign import CaseSpec, plan_cases, read_results, run_campaign
+from pyanalysis.experiments.sweep_report import PDE_CACHE, gather
 from pyanalysis.foam import list_times, read_total_mass
 from pyanalysis.foam.environment import PROJECT_DIR
 from pyanalysis.foam.executors import PID_FILE
@@ -71,12 +72,29 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
         assert manifest["seed"]["m"] == 2
 
     # The report reads the same folder: theory onsets beside the simulations.
-    report = write_report(tmp_path, frames=3).read_text()
+    # A quarter of the PDE's resolving grid keeps the test short; the value
+    # checked is the theory command's at the same grid.
+    gathered = gather(tmp_path, frames=3, pde_fineness=0.25)
+    report = write_report(gathered, tmp_path).read_text()
     assert "| averaged theory, m = 1 | 1.118 |" in report
     assert "| floquet theory, m = 1 | 1.183 |" in report
     assert "vertical n pi c/H = 0.993" in report
     for figure in ("amplitude.png", "growth.png", "wavenumber.png", "animation.gif"):
         assert (tmp_path / figure).stat().st_size > 1000
+    # The seeded mode cos(2 pi x/L) between periodic sides is the PDE's cyclic m = 1
+    (point,) = [t for t in gathered.theories["cyclic"] if t.gamma == 1.3]
+    assert point.modes == (2,) and point.pde_m == 2
+    pde = json.loads(subprocess.run(
+        [sys.executable, "-m", "pyanalysis", "theory", "pde", "--gamma", "1.3", "--sides",
+         "cyclic", "--modes", "1", "--fineness", "0.25", "--json"],
+        capture_output=True, text=True, check=True, timeout=300).stdout)
+    assert point.pde == pytest.approx(pde["modes"][0]["exponent"], rel=1e-6)
+    assert "| 1.300 |" in report and f"{point.pde:.4f}" in report
+    # A second report computes no PDE state again
+    cached = (tmp_path / PDE_CACHE).read_bytes()
+    again = gather(tmp_path, animate="", pde_fineness=0.25)
+    assert (tmp_path / PDE_CACHE).read_bytes() == cached
+    assert again.theories == gathered.theories
 
 
 #: Long enough that a solver left running by a killed driver is still running
