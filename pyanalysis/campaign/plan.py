@@ -15,7 +15,7 @@ import logging
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypedDict
 
 from pyanalysis.analysis.seeding import Seed
 from pyanalysis.errors import ParameterError, check_integer, check_positive
@@ -158,7 +158,15 @@ def case_name(point: Mapping[str, Any]) -> str:
     return "_".join(f"{k}{_format(v)}" for k, v in point.items()) or "case"
 
 
-def run_length(periods: float) -> dict[str, Any]:
+class RunLength(TypedDict):
+    """A run length and the entries that follow from it."""
+
+    periods: float
+    writeEvery: float
+    averageFrom: float
+
+
+def run_length(periods: float) -> RunLength:
     """``periods`` with the write interval and spin-up that follow from it.
 
     About eight write windows for the history of A, and about a third of the

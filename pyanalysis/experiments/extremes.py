@@ -25,7 +25,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -178,7 +178,25 @@ def classify(mass: ArrayLike, rho_min: ArrayLike, growth: float,
     return "bounded", f"mass deviation {deviation:.1e}, rho min {r.min():.3g}, growth {growth:.2f}"
 
 
-def _records(case: Path, spec: CaseSpec) -> dict[str, Any]:
+class Records(TypedDict):
+    """The extremes and the mass of a run, and the periods it ran."""
+
+    rho_min: float
+    rho_max: float
+    U_max: float
+    mass_deviation: float
+    periods: float
+
+
+class Measures(Records):
+    """A finished run's records, its growth ratio and its classification."""
+
+    growth: float
+    kind: str
+    detail: str
+
+
+def _records(case: Path, spec: CaseSpec) -> Records:
     """The extremes and the mass of a run, finished or not, and the periods it ran."""
     mass, extrema = read_total_mass(case), read_extrema(case)
     period = read_parameters(case).period
@@ -188,14 +206,12 @@ def _records(case: Path, spec: CaseSpec) -> dict[str, Any]:
             "periods": float(mass.time[-1]) / period}
 
 
-def _measure(case: Path, spec: CaseSpec) -> dict[str, Any]:
+def _measure(case: Path, spec: CaseSpec) -> Measures:
     """A finished run's records, its growth ratio and its classification."""
     mass, extrema = read_total_mass(case), read_extrema(case)
-    records = _records(case, spec)
-    records["growth"] = growth_ratio(extrema[:, 0], extrema[:, 2], read_parameters(case).period)
-    kind, detail = classify(mass.values, extrema[:, 3], records["growth"],
-                            find_non_finite(case) is None)
-    return records | {"kind": kind, "detail": detail}
+    growth = growth_ratio(extrema[:, 0], extrema[:, 2], read_parameters(case).period)
+    kind, detail = classify(mass.values, extrema[:, 3], growth, find_non_finite(case) is None)
+    return Measures(**_records(case, spec), growth=growth, kind=kind, detail=detail)
 
 
 def _outcome(row: dict[str, Any]) -> Outcome:

@@ -12,6 +12,7 @@ from pyanalysis.cli import main
 COARSE = ["--R", "1", "--fineness", "0.5"]
 
 
+@pytest.mark.heavy
 def test_pde_prints_the_base_state_and_the_modes(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["theory", "pde", "--gamma", "1.2", "--modes", "1,2", "--json", *COARSE]) == 0
     report = json.loads(capsys.readouterr().out)

@@ -39,6 +39,7 @@ def test_a_resting_bed_stays_at_rest() -> None:
     assert np.max(np.abs(after - y)) < 1e-12
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("chi", [0.0, 1.0])
 def test_sound_and_shear_modes_have_their_closed_forms(chi: float) -> None:
     """Without gravity the rest state's multipliers at k = 0 are those of the
@@ -65,6 +66,7 @@ def test_sound_and_shear_modes_have_their_closed_forms(chi: float) -> None:
     assert abs(errors[1][1]) < 0.3 * abs(errors[0][1])
 
 
+@pytest.mark.heavy
 def test_the_linear_map_is_the_derivative_of_the_period_map() -> None:
     """At k = 0 the linear map M and two nonlinear periods from y and y + eps v
     agree to second order in eps: |Phi(y + eps v) - Phi(y) - eps M v| = O(eps^2)."""
