@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import logging
 import math
-from typing import Any
+from typing import Any, TypedDict
 
 from pyanalysis.analysis.convergence import (
     observed_order,
@@ -32,7 +32,17 @@ OUTPUTS: dict[str, str] = {
 }
 
 
-def _reference(series: list[dict[str, Any]], key: str) -> dict[str, Any]:
+class Reference(TypedDict):
+    """An output's reference from a mesh series: the Richardson value, its
+    observed order, whether Richardson applied, and the finest run's value."""
+
+    value: float
+    order: float
+    richardson: bool
+    finest: float
+
+
+def _reference(series: list[dict[str, Any]], key: str) -> Reference:
     """Richardson from the three finest of a mesh series, or the finest value."""
     values = [r[key] for r in series[-3:]]
     if key == "probe_phase":

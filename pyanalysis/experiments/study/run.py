@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from pyanalysis.foam.executors import Executor
 from pyanalysis.foam.tables import read_total_mass
 from pyanalysis.measures.scene import measure_scene
 
-__all__ = ["measure_run", "run_study"]
+__all__ = ["RunMeasures", "measure_run", "run_study"]
 
 logger = logging.getLogger(__name__)
 
@@ -38,7 +38,22 @@ def _growth_per_period(windows: list[dict[str, Any]]) -> float:
     return float(np.polyfit(t, np.log(a), 1)[0])
 
 
-def measure_run(run_dir: Path, spec: CaseSpec) -> dict[str, Any]:
+class RunMeasures(TypedDict):
+    """The study's measures of one run: the scene's outputs and the run's cost."""
+
+    probe_amplitude: float
+    probe_phase: float
+    A: float
+    A_growth_per_period: float
+    mass_deviation: float
+    mach_max: float
+    cpu_s: float
+    cells: int
+    steps: int
+    cell_steps_per_cpu_s: float
+
+
+def measure_run(run_dir: Path, spec: CaseSpec) -> RunMeasures:
     """The study's measures of one finished run (its scene is ``spec.point["scene"]``)."""
     s = measure_scene(run_dir, spec.point["scene"]).summary
     steps = len(read_total_mass(run_dir).time)
