@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from pyanalysis.analysis.convergence import phase_difference, richardson
 from pyanalysis.campaign.provenance import provenance
 from pyanalysis.foam import make_case
 from pyanalysis.foam.environment import environ_with_foam, require_solver
@@ -86,18 +87,17 @@ def run_column(out: Path, gamma: float, form: str, nz: int, step_divisor: int) -
     return measures
 
 
-def observed_order(values: list[float], ratio: float = 2.0) -> float | None:
-    """Order from the last three of a refinement series, None where not monotone."""
+def observed_order(values: list[float]) -> float | None:
+    """Order from the last three of a series refined by 2, None where they do not converge."""
     if len(values) < 3:
         return None
-    a, b, c = values[-3:]
-    if (a - b) * (b - c) <= 0 or b == c:
-        return None
-    return math.log(abs(a - b) / abs(b - c)) / math.log(ratio)
+    order = richardson(*values[-3:]).order
+    return None if math.isnan(order) else order
 
 
 def error(name: str, value: float, reference: float) -> float:
-    return value / reference - 1 if name in RELATIVE else value - reference
+    """Signed: relative for the magnitudes, in radians for the phase."""
+    return value / reference - 1 if name in RELATIVE else phase_difference(value, reference)
 
 
 def main() -> None:

@@ -52,6 +52,11 @@ class TimeSeries:
     values: NDArray[np.float64]
     locations: NDArray[np.float64]
 
+    def nearest(self, x: float, z: float) -> int:
+        """The index of the probe nearest to (x, z) in the probes' own y plane."""
+        point = np.array([x, self.locations[0, 1], z])
+        return int(np.argmin(np.linalg.norm(self.locations - point, axis=1)))
+
 
 def _files(case: Path, name: str, file: str) -> list[Path]:
     """The files of a function object, one per start of the solver, in time order."""

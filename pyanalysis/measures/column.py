@@ -53,9 +53,7 @@ def measure_column(run_dir: str | Path) -> ColumnMeasures:
     t_start = (params.periods - MEASURED_PERIODS) * period
 
     probes = read_probes(run_dir, "U")
-    centre = int(np.argmin(np.linalg.norm(
-        probes.locations - np.array([params.width / 2, probes.locations[0, 1],
-                                     params.height / 2]), axis=1)))
+    centre = probes.nearest(params.width / 2, params.height / 2)
     tone = dominant_tone(probes.time * omega, probes.values[:, centre, 2],
                          t_start=t_start * omega)
 

@@ -172,9 +172,7 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
     periods, spin_up = params.periods, params.averageFrom
 
     velocity_probes = read_probes(run_dir, "U")
-    centre = int(np.argmin(np.linalg.norm(
-        velocity_probes.locations - np.array([L / 2, velocity_probes.locations[0, 1], H / 2]),
-        axis=1)))
+    centre = velocity_probes.nearest(L / 2, H / 2)
     t, vz = velocity_probes.time, velocity_probes.values[:, centre, 2]
     tone_start = spin_up * period if periods - spin_up >= 2 else 0.0
     tone = dominant_tone(t * omega, vz, t_start=tone_start * omega)
