@@ -81,14 +81,11 @@ def test_sweep_parsers_read_what_the_solver_wrote(tmp_path: Path) -> None:
     assert "vertical n pi c/H = 0.993" in report
     for figure in ("amplitude.png", "growth.png", "wavenumber.png", "animation.gif"):
         assert (tmp_path / figure).stat().st_size > 1000
-    # The seeded mode cos(2 pi x/L) between periodic sides is the PDE's cyclic m = 1
+    # The seeded mode cos(2 pi x/L) between periodic sides is the PDE's cyclic
+    # m = 1 (tests/experiments/test_sweep_report.py: the values are the theory
+    # commands' own)
     (point,) = [t for t in gathered.theories["cyclic"] if t.gamma == 1.3]
-    assert point.modes == (2,) and point.pde_m == 2
-    pde = json.loads(subprocess.run(
-        [sys.executable, "-m", "pyanalysis", "theory", "pde", "--gamma", "1.3", "--sides",
-         "cyclic", "--modes", "1", "--fineness", "0.25", "--json"],
-        capture_output=True, text=True, check=True, timeout=300).stdout)
-    assert point.pde == pytest.approx(pde["modes"][0]["exponent"], rel=1e-6)
+    assert point.modes == (2,) and point.pde_m == 2 and point.pde is not None
     assert "| 1.300 |" in report and f"{point.pde:.4f}" in report
     # A second report computes no PDE state again
     cached = (tmp_path / PDE_CACHE).read_bytes()
