@@ -20,6 +20,7 @@ def test_hydrostatic_ideal_gas_is_the_barometric_law() -> None:
         == pytest.approx(10, rel=1e-12)
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("b", [0.3, 0.9])
 def test_hydrostatic_excluded_volume_balances_gravity(b: float) -> None:
     """dP/dz = -rho g along the implicit profile, with the requested mass."""

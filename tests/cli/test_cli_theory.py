@@ -1,15 +1,32 @@
-"""The command line, run as a user runs it: ``python -m pyanalysis theory ...``."""
+"""The command line: ``python -m pyanalysis theory ...`` run as a user runs it, and
+the same ``main`` called in this process (no interpreter start per test)."""
 
 import json
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import pytest
+
+from pyanalysis.cli import main
 
 
 def run(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "pyanalysis", "theory", *args],
                           capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+@pytest.fixture
+def theory(capsys):
+    """``main(["theory", ...])``: its exit status (argparse's too) and its output."""
+    def call(*args):
+        try:
+            status = main(["theory", *args])
+        except SystemExit as exc:
+            status = exc.code
+        out = capsys.readouterr()
+        return SimpleNamespace(returncode=status, stdout=out.out, stderr=out.err)
+    return call
 
 
 def test_bounce_json():
@@ -20,16 +37,16 @@ def test_bounce_json():
     assert data["tau0"] == pytest.approx(data["t1"] - data["t0"])
 
 
-def test_onset_json_over_modes():
-    out = run("onset", "--L", "10", "--R", "10", "--T", "10", "--M", "2", "--json")
+def test_onset_json_over_modes(theory):
+    out = theory("onset", "--L", "10", "--R", "10", "--T", "10", "--M", "2", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert data["m"] == 1 and abs(data["gamma_c"] - 1.12) <= 0.005
     assert [mode["m"] for mode in data["modes"]] == [1, 2]
 
 
-def test_sigma_table():
-    out = run("sigma", "--gamma", "1.2", "--q-max", "0.8", "--n", "5", "--json")
+def test_sigma_table(theory):
+    out = theory("sigma", "--gamma", "1.2", "--q-max", "0.8", "--n", "5", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert data["q"] == pytest.approx([0.0, 0.2, 0.4, 0.6, 0.8])
@@ -49,8 +66,8 @@ def test_sigma_table():
     (["sigma", "--gamma", "1.2", "--q-min", "-0.5"], "q-min"),
     (["sigma", "--gamma", "1.2", "--n", "0"], "n"),
 ])
-def test_bad_input_is_one_line_exit_2(args, name):
-    out = run(*args)
+def test_bad_input_is_one_line_exit_2(theory, args, name):
+    out = theory(*args)
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1, out.stderr

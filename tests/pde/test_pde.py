@@ -29,6 +29,7 @@ def recorded_period(params: BedParameters, grid: Grid, y: np.ndarray) -> BaseSta
     return BaseState(params, grid, states, stages, math.nan, 0)
 
 
+@pytest.mark.heavy
 def test_a_resting_bed_stays_at_rest() -> None:
     params = BedParameters(gamma=0.0, b=0.5)
     grid = Grid(64, 64)

@@ -81,6 +81,7 @@ def test_default_steps_are_converged():
     assert np.allclose(coarse, fine, rtol=0.0, atol=1e-11)
 
 
+@pytest.mark.heavy
 def test_floquet_onset_beside_averaged():
     """Both onsets for the paper's parameters.
 
