@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from pyanalysis.errors import check_integer
 from pyanalysis.foam.case import read_parameters, write_parameters
-from pyanalysis.foam.fields import box_field, list_times, read_cells
+from pyanalysis.foam.fields import box_field, list_times, read_cells, time_value
 from pyanalysis.foam.parameters import CaseParameters
 from pyanalysis.foam.runner import run_case
 
@@ -69,10 +69,11 @@ def run_period(case: Path, work_root: Path, frames: int = 16) -> PeriodFrames:
     last = list_times(case)[-1]
     shutil.copytree(case / last, work / last)
     params = read_parameters(case)
-    start = float(last) / params.period
+    start = time_value(case, last) / params.period
     write_parameters(work, periods=round(start) + 1, writeEvery=1.0 / frames)
     run_case(work)
-    times = [float(t) for t in list_times(work) if float(t) > float(last) + 1e-9]
+    times = [time_value(work, t) for t in list_times(work)
+             if time_value(work, t) > time_value(case, last) + 1e-9]
     cells = [read_cells(work, t) for t in times]
     return PeriodFrames(params, start, times,
                         [box_field(c["rho"], params.nx, params.nz) for c in cells],

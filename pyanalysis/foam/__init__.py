@@ -22,6 +22,7 @@ from pyanalysis.foam.fields import (
     list_times,
     read_cells,
     read_field,
+    time_value,
     write_internal_field,
 )
 from pyanalysis.foam.parameters import CaseParameters, check_parameters
@@ -43,6 +44,7 @@ __all__ = [
     "TimeSeries",
     "box_field",
     "list_times",
+    "time_value",
     "read_cells",
     "read_extrema",
     "read_field",

@@ -32,6 +32,7 @@ from pyanalysis.foam.mesh import cell_count
 __all__ = [
     "NUMBER",
     "list_times",
+    "time_value",
     "read_field",
     "box_field",
     "read_cells",
@@ -65,6 +66,25 @@ def list_times(case: str | Path) -> list[str]:
                 continue
             names.append(d.name)
     return sorted(names, key=float)
+
+
+_TIME_VALUE = re.compile(r"^value\s+([^;\s]+)\s*;", re.M)
+
+
+def time_value(case: str | Path, name: str) -> float:
+    """The exact time of the folder ``name``, from its ``uniform/time``.
+
+    A folder's name is the time rounded to the controlDict's
+    ``timePrecision`` (six decimals in the template); OpenFOAM writes the time
+    itself, to 17 digits, in ``<name>/uniform/time``.  A folder without that
+    file (``0``, or a case written by hand) has the time of its name.
+    """
+    path = Path(case) / name / "uniform" / "time"
+    if path.is_file():
+        match = _TIME_VALUE.search(path.read_text())
+        if match:
+            return float(match.group(1))
+    return float(name)
 
 
 def read_field(case: str | Path, time: str, name: str) -> NDArray[np.float64]:

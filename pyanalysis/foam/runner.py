@@ -34,7 +34,7 @@ from pyanalysis.errors import CaseFailed, ExecutionFailed, Interrupted, check_in
 from pyanalysis.foam.case import check_case_path, read_parameters
 from pyanalysis.foam.environment import environ_with_foam, require_solver
 from pyanalysis.foam.executors import Execution, Executor, LocalExecutor
-from pyanalysis.foam.fields import drop_incomplete_write, list_times
+from pyanalysis.foam.fields import drop_incomplete_write, list_times, time_value
 from pyanalysis.foam.logs import (
     LOG_PREFIX,
     SOLVER_LOG,
@@ -131,7 +131,7 @@ def _missing_last_write(run_dir: Path) -> str | None:
     """Why ``run_dir`` lacks its last write, or None if it has it."""
     params = read_parameters(run_dir)
     last = params.last_write_time
-    written = [float(t) for t in list_times(run_dir)]
+    written = [time_value(run_dir, t) for t in list_times(run_dir)]
     # A fixed time step lands within a step of the write time.
     if any(abs(t - last) <= params.max_step for t in written):
         return None

@@ -37,7 +37,7 @@ from pyanalysis.analysis.flow import (
 )
 from pyanalysis.errors import check_choice
 from pyanalysis.foam.case import read_parameters
-from pyanalysis.foam.fields import box_field, list_times, read_field
+from pyanalysis.foam.fields import box_field, list_times, read_field, time_value
 from pyanalysis.foam.logs import solver_times
 from pyanalysis.foam.mesh import mesh_depth, read_labels
 from pyanalysis.foam.tables import read_extrema, read_probes, read_total_mass
@@ -193,12 +193,13 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
     for name_t in times:
         if (run_dir / name_t / "rhoUMean_window").is_file():
             w = _mean_flow(run_dir, name_t, "_window", nx, nz, L, H, periodic_x)
-            windows.append({"end_period": float(name_t) / period, "A": w.amplitude,
+            windows.append({"end_period": time_value(run_dir, name_t) / period, "A": w.amplitude,
                             "rolls": w.rolls})
         # The running average starts at the spin-up's end: skip its first write.
-        if (run_dir / name_t / "rhoUMean").is_file() and float(name_t) > spin_up * period * 1.001:
+        if ((run_dir / name_t / "rhoUMean").is_file()
+                and time_value(run_dir, name_t) > spin_up * period * 1.001):
             r = _mean_flow(run_dir, name_t, "", nx, nz, L, H, periodic_x)
-            running.append({"end_period": float(name_t) / period, "A": r.amplitude,
+            running.append({"end_period": time_value(run_dir, name_t) / period, "A": r.amplitude,
                             "rolls": r.rolls})
     settled = [w["A"] for w in windows if w["end_period"] > spin_up + 1e-6]
 
@@ -221,7 +222,7 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
         "probe": {"location": velocity_probes.locations[centre].tolist(), "field": "U_z",
                   **_tone_summary(tone, omega, tone_start),
                   "half_range": 0.5 * float(np.ptp(vz[t >= tone_start]))},
-        "mean_flow": {"field": "rhoUMean", "time": float(end),
+        "mean_flow": {"field": "rhoUMean", "time": time_value(run_dir, end),
                       "A": mean.amplitude, "rolls": mean.rolls,
                       "q": roll_wavenumber(mean.rolls, L) if mean.rolls else None,
                       "solenoidal_residual": mean.residual,

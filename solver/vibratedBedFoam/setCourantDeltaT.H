@@ -14,10 +14,12 @@ if (adjustTimeStep)
 
     // Land on the next write time in whole steps, none longer than the
     // Courant limits allow: Time::adjustDeltaT rounds the count of steps to
-    // the nearest, which can stretch a step by up to a half.
+    // the nearest, which can stretch a step by up to a half.  Write times
+    // count from the exact start (setStartTime.H), not from the rounded
+    // value of its folder's name that runTime.startTime() holds.
     if (landOnWrites)
     {
-        const scalar sinceStart = runTime.value() - runTime.startTime().value();
+        const scalar sinceStart = runTime.value() - startTimeValue;
         const scalar toNextWrite =
             writeInterval*(std::floor(sinceStart/writeInterval + 1e-9) + 1)
           - sinceStart;

@@ -106,6 +106,7 @@ int main(int argc, char *argv[])
     #include "addCheckCaseOptions.H"
     #include "setRootCaseLists.H"
     #include "createTime.H"
+    #include "setStartTime.H"
     #include "createMesh.H"
     #include "createControl.H"
     #include "createFields.H"
