@@ -1,10 +1,11 @@
 """Make a vibrated-bed case from the template, and read or change its parameters.
 
 A case is a copy of ``cases/template`` whose ``caseParameters`` holds the
-scene; every other dictionary includes that file.  Entries are read and set
-through PyFoam's dictionary parser, and every value goes through
-:class:`pyanalysis.foam.parameters.CaseParameters` first, so a bad value
-fails before anything is written.
+scene; every other dictionary includes that file.  Entries are read through
+PyFoam's dictionary parser and set in place, value by value, so that the
+template's comment on every entry stays in the made case; every value goes
+through :class:`pyanalysis.foam.parameters.CaseParameters` first, so a bad
+value fails before anything is written.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ import logging
 import re
 import shutil
 import threading
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
+from numbers import Integral, Real
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +24,7 @@ from PyFoam.Basics.DataStructures import BoolProxy
 from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile, PyFoamParserError
 
 from pyanalysis.errors import ParameterError
-from pyanalysis.foam.environment import TEMPLATE_DIR
+from pyanalysis.foam.environment import TEMPLATE_DIR, require_template
 from pyanalysis.foam.parameters import CaseParameters
 
 __all__ = [
@@ -31,6 +33,8 @@ __all__ = [
     "read_parameters",
     "template_parameters",
     "write_parameters",
+    "format_entry",
+    "set_entries",
     "make_case",
 ]
 
@@ -104,7 +108,7 @@ def read_parameters(case: str | Path) -> CaseParameters:
 @functools.cache
 def template_parameters() -> CaseParameters:
     """The parameters of ``cases/template``, the defaults of every made case."""
-    return read_parameters(TEMPLATE_DIR)
+    return read_parameters(require_template())
 
 
 def write_parameters(case: str | Path, **changes: Any) -> CaseParameters:
@@ -121,12 +125,41 @@ def write_parameters(case: str | Path, **changes: Any) -> CaseParameters:
     return params
 
 
+def format_entry(value: Any) -> str:
+    """A value as caseParameters spells it: ``true``/``false``, the shortest exact number, a word."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, Integral):
+        return str(int(value))
+    if isinstance(value, Real):
+        return repr(float(value))
+    return str(value)
+
+
+def set_entries(text: str, values: Mapping[str, Any]) -> str:
+    """``text`` of a flat dictionary with the values of some entries replaced.
+
+    Only the value between an entry's keyword and its ``;`` changes: the
+    comments beside and between the entries stay.  An entry that ``text``
+    does not hold is appended at the end.
+    """
+    for name, value in values.items():
+        spelled = format_entry(value)
+        blocks = [m.span() for m in re.finditer(r"/\*.*?\*/", text, flags=re.S)]
+        pattern = re.compile(rf"^([ \t]*{re.escape(name)}[ \t]+)[^;/\n]*?([ \t]*;)", re.M)
+        match = next((m for m in pattern.finditer(text)
+                      if not any(a <= m.start() < b for a, b in blocks)), None)
+        if match:
+            text = f"{text[:match.start()]}{match.group(1)}{spelled}{match.group(2)}{text[match.end():]}"
+        else:
+            text = text.rstrip("\n") + f"\n{name:<11} {spelled};\n"
+    return text
+
+
 def _write_entries(case: Path, params: CaseParameters, names: Iterable[str]) -> None:
     """Write the entries ``names`` of the checked ``params`` into the case's file."""
-    parameters = _parameter_file(case)
-    for name in names:
-        parameters[name] = getattr(params, name)
-    parameters.writeFile()
+    path = case / PARAMETER_FILE
+    path.write_text(set_entries(path.read_text(), {name: getattr(params, name) for name in names}))
 
 
 def make_case(dest: str | Path, template: str | Path = TEMPLATE_DIR,
@@ -138,7 +171,8 @@ def make_case(dest: str | Path, template: str | Path = TEMPLATE_DIR,
     dest : path
         The new case folder; it must not exist yet.
     template : path
-        The case to copy, ``cases/template`` by default.
+        The case to copy: by default the package's template (``cases/template``
+        in a checkout), or ``$VB_TEMPLATE_DIR`` if set.
     **params
         Entries of ``caseParameters`` to change, e.g. ``Gamma=0.9, nx=32``.
 
@@ -153,21 +187,24 @@ def make_case(dest: str | Path, template: str | Path = TEMPLATE_DIR,
         Before anything is written, if a parameter or their combination is out
         of range (the template's values fill in what is not given), or if
         ``dest`` is a path that OpenFOAM cannot run a case in.
+    SetupError
+        If the template is not there, naming the path and ``VB_TEMPLATE_DIR``.
     FileExistsError
         If ``dest`` exists.
     """
-    dest, template = check_case_path(dest), Path(template)
+    dest, template = check_case_path(dest), require_template(template)
     checked = read_parameters(template).replace(**params)
     if dest.exists():
         raise FileExistsError(f"case {dest} exists already")
 
     shutil.copytree(template, dest, ignore=shutil.ignore_patterns(
-        "test", "log.*", "postProcessing", "processor*", "polyMesh", "[1-9]*", "0"))
+        "test", "log.*", "postProcessing", "processor*", "polyMesh", "[1-9]*", "0", "*.foam"))
     _write_entries(dest, checked, params)
-    # PyFoam rewrites the file without its comments: point to where they are.
     path = dest / PARAMETER_FILE
-    path.write_text(re.sub(r"^// File generated by PyFoam.*$",
-                           f"// Made by pyanalysis from {template}: its {PARAMETER_FILE}\n"
-                           "// explains every entry.", path.read_text(), count=1, flags=re.M))
+    changed = ", ".join(params) or "nothing"
+    path.write_text(f"// Made by pyanalysis from {template} (changed: {changed})\n"
+                    + path.read_text())
+    # ParaView and pyvista open a case through an empty <case>.foam
+    (dest / f"{dest.name}.foam").touch()
     logger.info("made case %s (%s)", dest, ", ".join(f"{k}={v}" for k, v in params.items()))
     return dest
