@@ -22,6 +22,8 @@ Importing it needs neither OpenFOAM nor matplotlib; running a case needs
 >>> summary = pa.run_sweep({"Gamma": [1.0, 1.2]}, "runs/first_sweep", settings)  # doctest: +SKIP
 """
 
+__version__ = "0.1.0"
+
 from pyanalysis.analysis.seeding import Seed
 from pyanalysis.campaign.onset import run_onset_search
 from pyanalysis.campaign.plan import case_settings
@@ -60,6 +62,7 @@ from pyanalysis.theory import (
 from pyanalysis.units import DimensionlessSetup, PhysicalSetup, to_dimensionless, to_physical
 
 __all__ = [
+    "__version__",
     # a case
     "CaseParameters",
     "make_case",

@@ -8,6 +8,7 @@ One hierarchy, exported at the top of the package::
     +-- CorruptData                 2   a file that does not hold what it should
     |   +-- TableError              2   a function object's table that is not one
     +-- FolderBusy                  2   a folder that another campaign holds
+    +-- SetupError                  1   the project or its case template is not where it is looked for
     +-- RunFailed                   1   a run that could not be made or ended badly
     |   +-- FoamNotBuilt            1   the solver is not built
     |   +-- ExecutionFailed         1   a process or job that did not end with a status
@@ -43,6 +44,7 @@ __all__ = [
     "CorruptData",
     "TableError",
     "FolderBusy",
+    "SetupError",
     "RunFailed",
     "FoamNotBuilt",
     "ExecutionFailed",
@@ -138,6 +140,14 @@ class FolderBusy(PyanalysisError):
     def __init__(self, folder: str, holder: str) -> None:
         self.folder, self.holder = folder, holder
         super().__init__(f"out = {folder!r} is in use: process {holder} is running a campaign in it")
+
+
+class SetupError(PyanalysisError):
+    """The project checkout or the case template is not where it is looked for.
+
+    The message names the path that was tried and the environment variable
+    that sets it (``VB_PROJECT_DIR``, ``VB_TEMPLATE_DIR``).
+    """
 
 
 class RunFailed(PyanalysisError, RuntimeError):

@@ -19,6 +19,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from pyanalysis import __version__
 from pyanalysis.errors import PyanalysisError
 
 __all__ = ["COMMAND_GROUPS", "build_parser", "main"]
@@ -47,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="pyanalysis",
                      description="Granular convection (Hayakawa, Yue & Hong 1995): "
                                  "theory, cases and analysis.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0,
                         help="more log output (-v info, -vv debug)")
     subparsers = parser.add_subparsers(dest="group", metavar="GROUP", required=True)
