@@ -1,7 +1,7 @@
 """The single command-line entry point, ``python -m pyanalysis``.
 
 Commands come in groups (``theory``, ``scene``, ``study``, ``sweep``,
-``units``).  Each group is a module of this package listed in
+``units``, ``snapshot``).  Each group is a module of this package listed in
 :data:`COMMAND_GROUPS` that provides ``add_parser(subparsers)``; it registers
 its subcommands and gives each a ``func(args) -> int`` default.  The group
 modules only translate arguments into calls of the package.  Any of the
@@ -33,6 +33,7 @@ COMMAND_GROUPS: list[str] = [
     "pyanalysis.cli.study",
     "pyanalysis.cli.sweep",
     "pyanalysis.cli.units",
+    "pyanalysis.cli.snapshot",
 ]
 
 
