@@ -16,7 +16,14 @@ import pytest
 from casetools import continue_run, replace_in, switch_off_gravity
 
 from pyanalysis.errors import CaseFailed
-from pyanalysis.foam import list_times, make_case, read_field, run_case, write_internal_field
+from pyanalysis.foam import (
+    list_times,
+    make_case,
+    read_field,
+    run_case,
+    time_value,
+    write_internal_field,
+)
 
 H = 10.0
 NZ = 32
@@ -82,6 +89,8 @@ def test_a_restart_continues_the_second_order_scheme(tmp_path: Path) -> None:
 
     last = list_times(straight)[-1]
     assert list_times(stopped)[-1] == last
+    # The restart started from the exact time, not from its folder's six decimals
+    assert time_value(stopped, last) == pytest.approx(time_value(straight, last), rel=1e-14)
     for name in ("rho", "U"):
         a, b = read_field(straight, last, name), read_field(stopped, last, name)
         assert np.abs(a - b).max() < 1e-9 * np.abs(a).max()
@@ -169,9 +178,10 @@ def test_a_restart_in_flight_keeps_the_plate_contact_state(tmp_path: Path) -> No
     assert re.search(r"^resting\s+(0|false|no);", state, flags=re.M), state
     continue_run(stopped, periods=2.6)
 
-    # The same end, though the two runs may name it with different digits
+    # The same end: the same name, and the exact times (uniform/time) agree
     last, end = list_times(straight)[-1], list_times(stopped)[-1]
-    assert float(end) == pytest.approx(float(last), rel=1e-12)
+    assert end == last
+    assert time_value(stopped, end) == pytest.approx(time_value(straight, last), rel=1e-14)
     for name in ("rho", "U"):
         a, b = read_field(straight, last, name), read_field(stopped, end, name)
         assert np.abs(a - b).max() < 1e-9 * np.abs(a).max()
