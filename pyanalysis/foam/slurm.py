@@ -16,7 +16,14 @@ that sources the project's ``etc/bashrc`` and runs its ``Allrun`` on
 
 How a job's end is known: its status file (Allrun ended by itself), else
 Slurm's state, from one ``squeue`` of all of this user's jobs every ``poll``
-seconds, or from ``sacct`` for a job that ``squeue`` no longer lists.  A job
+seconds, or from ``sacct`` for a job that ``squeue`` no longer lists.  Without
+accounting there is no ``sacct``, and ``squeue`` lists an ended job for the
+site's ``MinJobAge`` only (300 s by default): a driver that polls sees every
+end, but one that was killed and is rerun later finds a job id that Slurm has
+forgotten.  It then goes by the case: a job that wrote its status file is
+adopted and ends with Allrun's exit status from it; one that did not (Slurm
+ended it) is dropped with a warning, and the case continues from its last
+whole write (tests/foam/test_slurm_min_job_age.py).  A job
 that Slurm ended (:data:`STOPPED`: its time limit, its memory, a cancel, a
 failed node) raises :class:`~pyanalysis.errors.ExecutionFailed` with
 Slurm's state.  A job is never requeued (``--no-requeue``): a case cut short
@@ -429,7 +436,8 @@ class _SlurmJob:
         if now - self._missing_since < _GRACE:
             return None
         raise ExecutionFailed(f"Slurm job {self.job_id} is gone: neither squeue nor sacct "
-                              f"lists it, and it wrote no {STATUS_FILE}")
+                              f"lists it (without accounting squeue forgets an ended job "
+                              f"after MinJobAge), and it wrote no {STATUS_FILE}")
 
     def _seen(self) -> None:
         """Its end is seen: a later driver must not adopt it."""

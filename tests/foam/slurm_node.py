@@ -82,6 +82,10 @@ class OneNodeSlurm:
         The node's CPUs; those of this process by default.
     memory_mb : int, optional
         The node's memory; 90% of this machine's by default.
+    min_job_age : int
+        Seconds that ``squeue`` keeps listing an ended job (Slurm's
+        ``MinJobAge``; 300 by default in Slurm, 600 here, so that the tests
+        see every end); without accounting, ``sacct`` knows none.
 
     Attributes
     ----------
@@ -99,12 +103,14 @@ class OneNodeSlurm:
     the daemons.
     """
 
-    def __init__(self, cpus: int | None = None, memory_mb: int | None = None) -> None:
+    def __init__(self, cpus: int | None = None, memory_mb: int | None = None,
+                 min_job_age: int = 600) -> None:
         reason = unavailable()
         if reason is not None:
             raise RuntimeError(reason)
         self.cpus = cpus or len(os.sched_getaffinity(0))
         self.memory_mb = memory_mb or int(0.9 * _memory_mb())
+        self.min_job_age = min_job_age
         self.node = socket.gethostname().split(".")[0]
         self.folder = Path(tempfile.mkdtemp(prefix="vb-slurm-"))
         # munged wants every folder above its socket searchable by all.
@@ -156,8 +162,8 @@ SchedulerType=sched/backfill
 MpiDefault=none
 ReturnToService=2
 SlurmdParameters=config_overrides
-# Finished jobs stay in squeue for ten minutes
-MinJobAge=600
+# How long an ended job stays in squeue (no accounting: sacct knows none)
+MinJobAge={self.min_job_age}
 KillWait=5
 NodeName={self.node} NodeAddr=127.0.0.1 CPUs={self.cpus} RealMemory={self.memory_mb} State=UNKNOWN
 PartitionName={PARTITION} Nodes=ALL Default=YES MaxTime=INFINITE State=UP
