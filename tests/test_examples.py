@@ -21,3 +21,4 @@ def test_first_sweep_runs_and_reports_both_drives(tmp_path: Path) -> None:
     assert [line.split(":")[0] for line in lines[:2]] == ["Gamma1_sideWallsnoSlip",
                                                          "Gamma1.2_sideWallsnoSlip"]
     assert "Gamma_c = 1.1185" in lines[2]
+    assert lines[-1].endswith("fields.png") and (tmp_path / "s" / "fields.png").stat().st_size > 10000
