@@ -259,3 +259,40 @@ PartitionName={PARTITION} Nodes=ALL Default=YES MaxTime=INFINITE State=UP
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
                  traceback: TracebackType | None) -> None:
         self.stop()
+
+
+def main() -> int:
+    """``python tests/foam/slurm_node.py``: start a one-node cluster and keep it up until Ctrl-C.
+
+    Prints the ``export SLURM_CONF=...`` through which another shell's
+    ``sinfo``, ``srun``, ``sbatch`` and ``pyanalysis ... --executor slurm``
+    find it.  Everything it writes is in one temporary folder, removed on exit.
+    """
+    import argparse
+
+    parser = argparse.ArgumentParser(description="A one-node Slurm cluster of this machine, "
+                                                 "until Ctrl-C (needs root, slurm-wlm, munge).")
+    parser.add_argument("--min-job-age", type=int, default=300,
+                        help="seconds that squeue lists an ended job (Slurm's default 300)")
+    args = parser.parse_args()
+    reason = unavailable()
+    if reason is not None:
+        print(f"slurm_node: {reason}")
+        return 1
+    def stop(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, stop)
+    with OneNodeSlurm(min_job_age=args.min_job_age) as cluster:
+        print(f"one-node cluster up, {cluster.cpus} CPUs, partition {PARTITION}; in another shell:\n"
+              f"    export SLURM_CONF={cluster.conf}\n    sinfo; srun hostname\n"
+              f"its slurm.conf: {cluster.conf}; Ctrl-C stops it", flush=True)
+        try:
+            signal.pause()
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
