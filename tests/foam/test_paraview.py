@@ -16,7 +16,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pyanalysis.foam import list_times, make_case, read_field, run_case, time_value
+from pyanalysis.foam import (
+    list_times,
+    make_case,
+    read_field,
+    run_case,
+    time_value,
+    write_internal_field,
+)
 from pyanalysis.foam.environment import environ_with_foam
 
 pytestmark = pytest.mark.solver
@@ -57,6 +64,19 @@ def test_pyvista_reads_rho_u_and_p_at_the_first_and_last_time_without_errors(
     assert np.allclose(fields[times[-1]]["rho"], read_field(finished, last, "rho"), rtol=1e-6)
     assert np.allclose(fields[times[0]]["rho"], 1.0)
     assert fields[times[0]]["U"].shape == (256, 3)
+
+
+def test_the_plain_initial_fields_keep_every_digit(tmp_path: Path) -> None:
+    """0/ is 0.orig/ expanded: the same values to the last bit, and no macro left."""
+    case = make_case(tmp_path / "digits", nx=4, nz=4, periods=0.1, averageFrom=0.05,
+                     writeEvery=0.1)
+    rho = 1 + np.pi * 1e-3 * np.random.default_rng(1).random(16)
+    write_internal_field(case, "rho", rho)
+    run_case(case)
+    assert np.array_equal(read_field(case, "0", "rho"), rho)
+    for name in ("rho", "U", "p"):
+        text = (case / "0" / name).read_text()
+        assert "#include" not in text and "$" not in text and "Gamma" not in text
 
 
 def test_time_names_are_short_and_the_exact_time_is_in_uniform(finished: Path) -> None:
