@@ -448,7 +448,7 @@ def main() -> int:
 
 
 def markdown(r: dict) -> str:
-    """The results as the README's tables."""
+    """The results as the tables of docs/performance.md."""
     m, side = r["meta"], r["side_by_side"]
     ico, vbf = side["icoFoam"], side["vibratedBedFoam transonic"]
     lines = [f"# Solver cost\n\n{m['date']}, {m['machine']}, commit {m['commit']}; load average "

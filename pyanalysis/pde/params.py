@@ -116,7 +116,7 @@ class Grid:
         at least 400 a period; both over ``fineness``, rounded up to multiples
         of 16.  For the paper's scene (nu = 0.1, c = 3.16) that is 800 cells
         and 800 steps a period, where the exponents have converged in the
-        step to 6e-4 of their value (README).
+        step to 6e-4 of their value (docs/pde.md).
         """
         fineness = check_positive("fineness", fineness)
         c = math.sqrt(float(params.closure.pressure_slope(np.array(params.rho_mean))))

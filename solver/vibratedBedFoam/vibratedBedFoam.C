@@ -49,9 +49,10 @@ Description
     Against the resolved 1D state at 64 cells in z it has the centre probe's
     phase to 0.004 rad where the momentum form is 0.22 rad off, and the
     landing layer's density to 0.5% where the momentum form is 21% short
-    (Gamma = 2; README).  It is not yet the default (README: what it does
-    not yet do): its advection is explicit, and at a flow Courant limit of
-    10 or at R = 1000 it fails where the momentum form stays bounded.
+    (Gamma = 2; docs/pde.md).  It is not yet the default (docs/solver.md:
+    what it does not yet do): its advection is explicit, and at a flow
+    Courant limit of 10 or at R = 1000 it fails where the momentum form
+    stays bounded.
 
     In both, the density is advanced by continuity with the final mass flux,
     so that the total mass is conserved to round-off, and P follows from the

@@ -346,7 +346,7 @@ def test_an_onset_search_queues_a_round_at_once_and_records_its_exponents(
                  for r in table.values()}
     assert {g: e for g, e, _ in onset["samples"]} == exponents
     assert sorted(exponents) == [1.0, 1.2] and all(math.isfinite(e) for e in exponents.values())
-    # Both decay at this resolution (README: no onset up to Gamma = 1.6 at 32 x 32).
+    # Both decay at this resolution (docs/sweeps.md: no onset up to Gamma = 1.6 at 32 x 32).
     assert onset["complete"] and not onset["found"]
     assert f"noSlip: {onset['message']}" in result.stdout
 

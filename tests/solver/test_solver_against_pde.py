@@ -6,7 +6,7 @@ cos(pi x/L).  The solver's own multipliers come from Arnoldi on its
 one-period map (:mod:`pyanalysis.experiments.solver_floquet`), restricted to perturbations
 odd about x = L/2, the parity of that mode.  A seeded run is not used here:
 the solver's slowest mode is a slowly turning complex pair, and the seeded
-signal beats with it, so no window of it is one exponent (README).
+signal beats with it, so no window of it is one exponent (docs/pde.md).
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ def test_the_column_at_64_cells_has_the_pde_state_in_the_velocity_form_only(
     PDE's periodic state on 128 cells (within 0.001 of its limit in the probe's
     amplitude and phase, 1% below it in the density ratio).
 
-    Measured (README): velocity form 22.47, 3.5050, -0.2891; momentum form
+    Measured (docs/pde.md): velocity form 22.47, 3.5050, -0.2891; momentum form
     20.90, 3.5039, -0.0725; PDE 22.79, 3.5125, -0.2922 (resolved: 23.01,
     3.512, -0.293).  The momentum form's captured shocks carry momentum
     jumps: its phase is 0.22 rad off.
