@@ -83,7 +83,9 @@ Description
     Time schemes: any ddtScheme; with backward (second order) the previous
     time level is written with every time (rho_0, U_0, phi_0), so that a
     run continued from a written time takes the same steps as one that was
-    never stopped.
+    never stopped.  A run continued from a written time starts from the
+    exact time in <time>/uniform/time (setStartTime.H), not from the value
+    of the folder's name, which has the controlDict's timePrecision digits.
 
 \*---------------------------------------------------------------------------*/
 
