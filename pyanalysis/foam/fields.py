@@ -56,7 +56,11 @@ _NON_FINITE = re.compile(r"(?<![A-Za-z])-?(?:nan|inf)(?![A-Za-z])", re.I)
 Real = TypeVar("Real", np.float32, np.float64)
 
 def list_times(case: str | Path) -> list[str]:
-    """The written time folders of a serial or reconstructed case, in order."""
+    """The written time folders of a serial or reconstructed case, in order.
+
+    These are names, rounded to the controlDict's ``timePrecision``; the time
+    of each is :func:`time_value`.
+    """
     names = []
     for d in Path(case).iterdir():
         if d.is_dir():
