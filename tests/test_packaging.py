@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -92,11 +93,46 @@ def test_a_missing_template_or_project_is_an_error_that_names_the_variable(
 
 
 def test_the_template_variable_chooses_the_template(tmp_path: Path) -> None:
-    import shutil
-
     template = tmp_path / "mine"
     shutil.copytree(ROOT / "cases" / "template", template)
     result = _run(f"import pyanalysis as pa; pa.make_case('{tmp_path}/case', nx=8)",
                   VB_TEMPLATE_DIR=str(template))
     assert result.returncode == 0, result.stderr
     assert f"Made by pyanalysis from {template}" in (tmp_path / "case" / "caseParameters").read_text()
+
+
+@pytest.mark.slow
+def test_a_built_wheel_makes_cases_from_another_folder(tmp_path: Path) -> None:
+    """The wheel (as ``pip install .`` builds it) carries the template, and an
+    installed package makes a case with it away from the checkout.  Slow: pip
+    fetches the build backend (setuptools) into its isolated build."""
+    wheels, target, elsewhere = tmp_path / "wheels", tmp_path / "site", tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    # From a copy of the tracked files (links kept): setuptools builds in the
+    # source tree, and the checkout's build/ is OpenFOAM's
+    source = tmp_path / "source"
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                             check=True).stdout.split()
+    for name in tracked:
+        (source / name).parent.mkdir(parents=True, exist_ok=True)
+        if (ROOT / name).is_symlink():
+            (source / name).symlink_to(os.readlink(ROOT / name))
+        elif (ROOT / name).is_file():
+            shutil.copy2(ROOT / name, source / name)
+    pip = [sys.executable, "-m", "pip", "-q"]
+    subprocess.run([*pip, "wheel", "--no-deps", "-w", str(wheels), str(source)], check=True,
+                   cwd=tmp_path, timeout=600)
+    (wheel,) = wheels.glob("pyanalysis-*.whl")
+    subprocess.run([*pip, "install", "--no-deps", "--target", str(target), str(wheel)], check=True,
+                   timeout=300)
+    code = ("import pyanalysis as pa; c = pa.make_case('case', nx=8); print(pa.__file__); "
+            "print(open(c / 'caseParameters').readline())")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("VB_")}
+    result = subprocess.run([sys.executable, "-c", code], cwd=elsewhere, capture_output=True,
+                            text=True, env=env | {"PYTHONPATH": str(target)}, timeout=120)
+    assert result.returncode == 0, result.stderr
+    module, made = result.stdout.splitlines()[:2]
+    assert module.startswith(str(target))
+    assert f"Made by pyanalysis from {target}/pyanalysis/foam/template" in made
+    assert (elsewhere / "case" / "case.foam").is_file()
+    assert os.access(elsewhere / "case" / "Allrun", os.X_OK)
