@@ -108,8 +108,8 @@ def test_a_built_wheel_makes_cases_from_another_folder(tmp_path: Path) -> None:
     fetches the build backend (setuptools) into its isolated build."""
     wheels, target, elsewhere = tmp_path / "wheels", tmp_path / "site", tmp_path / "elsewhere"
     elsewhere.mkdir()
-    # From a copy of the tracked files (links kept): setuptools builds in the
-    # source tree, and the checkout's build/ is OpenFOAM's
+    # From a copy of the tracked files (links kept): setuptools writes its
+    # egg-info and build/python into the source tree
     source = tmp_path / "source"
     tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
                              check=True).stdout.split()
