@@ -1,7 +1,7 @@
 """The single command-line entry point, ``python -m pyanalysis``.
 
 Commands come in groups (``theory``, ``scene``, ``study``, ``sweep``,
-``units``).  Each group is a module of this package listed in
+``units``, ``snapshot``).  Each group is a module of this package listed in
 :data:`COMMAND_GROUPS` that provides ``add_parser(subparsers)``; it registers
 its subcommands and gives each a ``func(args) -> int`` default.  The group
 modules only translate arguments into calls of the package.  Any of the
@@ -19,6 +19,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from pyanalysis import __version__
 from pyanalysis.errors import PyanalysisError
 
 __all__ = ["COMMAND_GROUPS", "build_parser", "main"]
@@ -32,6 +33,7 @@ COMMAND_GROUPS: list[str] = [
     "pyanalysis.cli.study",
     "pyanalysis.cli.sweep",
     "pyanalysis.cli.units",
+    "pyanalysis.cli.snapshot",
 ]
 
 
@@ -47,6 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="pyanalysis",
                      description="Granular convection (Hayakawa, Yue & Hong 1995): "
                                  "theory, cases and analysis.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0,
                         help="more log output (-v info, -vv debug)")
     subparsers = parser.add_subparsers(dest="group", metavar="GROUP", required=True)

@@ -49,9 +49,10 @@ Description
     Against the resolved 1D state at 64 cells in z it has the centre probe's
     phase to 0.004 rad where the momentum form is 0.22 rad off, and the
     landing layer's density to 0.5% where the momentum form is 21% short
-    (Gamma = 2; README).  It is not yet the default (README: what it does
-    not yet do): its advection is explicit, and at a flow Courant limit of
-    10 or at R = 1000 it fails where the momentum form stays bounded.
+    (Gamma = 2; docs/pde.md).  It is not yet the default (docs/solver.md:
+    what it does not yet do): its advection is explicit, and at a flow
+    Courant limit of 10 or at R = 1000 it fails where the momentum form
+    stays bounded.
 
     In both, the density is advanced by continuity with the final mass flux,
     so that the total mass is conserved to round-off, and P follows from the
@@ -82,7 +83,9 @@ Description
     Time schemes: any ddtScheme; with backward (second order) the previous
     time level is written with every time (rho_0, U_0, phi_0), so that a
     run continued from a written time takes the same steps as one that was
-    never stopped.
+    never stopped.  A run continued from a written time starts from the
+    exact time in <time>/uniform/time (setStartTime.H), not from the value
+    of the folder's name, which has the controlDict's timePrecision digits.
 
 \*---------------------------------------------------------------------------*/
 
@@ -106,6 +109,7 @@ int main(int argc, char *argv[])
     #include "addCheckCaseOptions.H"
     #include "setRootCaseLists.H"
     #include "createTime.H"
+    #include "setStartTime.H"
     #include "createMesh.H"
     #include "createControl.H"
     #include "createFields.H"

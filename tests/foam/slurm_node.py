@@ -82,6 +82,10 @@ class OneNodeSlurm:
         The node's CPUs; those of this process by default.
     memory_mb : int, optional
         The node's memory; 90% of this machine's by default.
+    min_job_age : int
+        Seconds that ``squeue`` keeps listing an ended job (Slurm's
+        ``MinJobAge``; 300 by default in Slurm, 600 here, so that the tests
+        see every end); without accounting, ``sacct`` knows none.
 
     Attributes
     ----------
@@ -99,12 +103,14 @@ class OneNodeSlurm:
     the daemons.
     """
 
-    def __init__(self, cpus: int | None = None, memory_mb: int | None = None) -> None:
+    def __init__(self, cpus: int | None = None, memory_mb: int | None = None,
+                 min_job_age: int = 600) -> None:
         reason = unavailable()
         if reason is not None:
             raise RuntimeError(reason)
         self.cpus = cpus or len(os.sched_getaffinity(0))
         self.memory_mb = memory_mb or int(0.9 * _memory_mb())
+        self.min_job_age = min_job_age
         self.node = socket.gethostname().split(".")[0]
         self.folder = Path(tempfile.mkdtemp(prefix="vb-slurm-"))
         # munged wants every folder above its socket searchable by all.
@@ -156,8 +162,8 @@ SchedulerType=sched/backfill
 MpiDefault=none
 ReturnToService=2
 SlurmdParameters=config_overrides
-# Finished jobs stay in squeue for ten minutes
-MinJobAge=600
+# How long an ended job stays in squeue (no accounting: sacct knows none)
+MinJobAge={self.min_job_age}
 KillWait=5
 NodeName={self.node} NodeAddr=127.0.0.1 CPUs={self.cpus} RealMemory={self.memory_mb} State=UNKNOWN
 PartitionName={PARTITION} Nodes=ALL Default=YES MaxTime=INFINITE State=UP
@@ -253,3 +259,40 @@ PartitionName={PARTITION} Nodes=ALL Default=YES MaxTime=INFINITE State=UP
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
                  traceback: TracebackType | None) -> None:
         self.stop()
+
+
+def main() -> int:
+    """``python tests/foam/slurm_node.py``: start a one-node cluster and keep it up until Ctrl-C.
+
+    Prints the ``export SLURM_CONF=...`` through which another shell's
+    ``sinfo``, ``srun``, ``sbatch`` and ``pyanalysis ... --executor slurm``
+    find it.  Everything it writes is in one temporary folder, removed on exit.
+    """
+    import argparse
+
+    parser = argparse.ArgumentParser(description="A one-node Slurm cluster of this machine, "
+                                                 "until Ctrl-C (needs root, slurm-wlm, munge).")
+    parser.add_argument("--min-job-age", type=int, default=300,
+                        help="seconds that squeue lists an ended job (Slurm's default 300)")
+    args = parser.parse_args()
+    reason = unavailable()
+    if reason is not None:
+        print(f"slurm_node: {reason}")
+        return 1
+    def stop(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, stop)
+    with OneNodeSlurm(min_job_age=args.min_job_age) as cluster:
+        print(f"one-node cluster up, {cluster.cpus} CPUs, partition {PARTITION}; in another shell:\n"
+              f"    export SLURM_CONF={cluster.conf}\n    sinfo; srun hostname\n"
+              f"its slurm.conf: {cluster.conf}; Ctrl-C stops it", flush=True)
+        try:
+            signal.pause()
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
