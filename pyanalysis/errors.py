@@ -12,10 +12,13 @@ One hierarchy, exported at the top of the package::
     |   +-- FoamNotBuilt            1   the solver is not built
     |   +-- ExecutionFailed         1   a process or job that did not end with a status
     |   +-- CaseFailed              1   a step of a case's Allrun failed
+    |   +-- WriteFailed             1   a file that could not be written (a full disk)
     +-- Interrupted               130   a run stopped on request
 
 The command line prints any of them as one line on stderr and exits with the
-class's :attr:`~PyanalysisError.exit_status`, never with a traceback.
+class's :attr:`~PyanalysisError.exit_status`, never with a traceback.  Each
+pickles with its arguments, so that an error raised in a worker process
+reaches the driver as itself.
 
 Every public function that takes a physical or numerical parameter checks it
 through the ``check_*`` helpers here, so that a bad value always raises the
@@ -47,6 +50,7 @@ __all__ = [
     "FoamNotBuilt",
     "ExecutionFailed",
     "CaseFailed",
+    "WriteFailed",
     "Interrupted",
     "check_finite",
     "check_positive",
@@ -73,6 +77,11 @@ class PyanalysisError(Exception):
 
     exit_status: ClassVar[int] = 1
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The arguments of the subclass's own __init__ (``self.args`` holds
+        # only the message), so that a worker's error unpickles in the driver.
+        return (type(self), getattr(self, "_init_args", self.args), self.__dict__)
+
 
 class ParameterError(PyanalysisError, ValueError):
     """A parameter lies outside the range in which the model is defined.
@@ -92,6 +101,7 @@ class ParameterError(PyanalysisError, ValueError):
     exit_status = 2
 
     def __init__(self, name: str, value: Any, allowed: str, reason: str = "") -> None:
+        self._init_args: tuple[Any, ...] = (name, value, allowed, reason)
         self.name = name
         self.value = value
         self.allowed = allowed
@@ -109,6 +119,7 @@ class StageFailed(ParameterError):
         super().__init__("grid", f"{nz} cells, {steps} steps a period",
                          "more steps a period or more cells (a larger fineness)",
                          f"{reason} at t = {t:.6g}")
+        self._init_args = (nz, steps, t, reason)
         self.nz, self.steps = nz, steps
 
 
@@ -136,6 +147,7 @@ class FolderBusy(PyanalysisError):
     exit_status = 2
 
     def __init__(self, folder: str, holder: str) -> None:
+        self._init_args = (folder, holder)
         self.folder, self.holder = folder, holder
         super().__init__(f"out = {folder!r} is in use: process {holder} is running a campaign in it")
 
@@ -179,9 +191,36 @@ class CaseFailed(RunFailed):
 
     def __init__(self, case: Path, log: Path | None, reason: str,
                  kind: str = "fatal error") -> None:
+        self._init_args = (case, log, reason, kind)
         self.case, self.log, self.reason, self.kind = case, log, reason, kind
         where = f" (see {log})" if log else ""
         super().__init__(f"case {case} failed{where}: {reason}")
+
+
+class WriteFailed(RunFailed):
+    """A file that could not be written: a full disk, a quota, a folder made read-only.
+
+    Whatever was written before stays (files are replaced whole, never
+    truncated); once there is space, running the command again continues.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    reason : str
+        What the system said (its strerror and errno).
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self._init_args = (path, reason)
+        self.path, self.reason = path, reason
+        super().__init__(f"could not write {path}: {reason}; what was written before is kept, "
+                         "free space (or make the folder writable) and run again to continue")
+
+    @classmethod
+    def from_os_error(cls, path: str | Path, exc: OSError) -> WriteFailed:
+        """The error for ``exc``, raised while writing ``path``."""
+        return cls(str(path), f"{exc.strerror or exc} (errno {exc.errno})")
 
 
 class Interrupted(PyanalysisError):

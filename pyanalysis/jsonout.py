@@ -4,23 +4,32 @@ Strict JSON has no NaN or Infinity: a value that could not be computed or
 measured is written as ``null``.  Files are replaced atomically, so that a
 killed run never leaves half a table behind, and get the permissions that
 the umask gives a new file (the temporary file they start as has 0600).
+Figures go the same way (:func:`save_figure`).  A write that fails (a full
+disk, a read-only folder) raises :class:`~pyanalysis.errors.WriteFailed`
+naming the file, and leaves the file that was there, never a 0-byte one.
 """
 
 from __future__ import annotations
 
+import io
 import json
+import logging
 import math
 import os
 import re
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from pyanalysis.errors import ParameterError
+from pyanalysis.errors import ParameterError, WriteFailed
 
-__all__ = ["dumps", "write", "write_text", "output_folder"]
+__all__ = ["dumps", "write", "write_text", "write_bytes", "save_figure", "output_folder",
+           "set_aside"]
+
+logger = logging.getLogger(__name__)
 
 
 def _jsonable(obj: Any) -> Any:
@@ -53,19 +62,76 @@ def _umask() -> int:
         return mask
 
 
-def write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+def _replace(path: Path, fill: Callable[[int], None]) -> None:
+    """Make ``path`` through a temporary file that ``fill(fd)`` writes, then a rename."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    except OSError as exc:
+        raise WriteFailed.from_os_error(path, exc) from None
     try:
         os.fchmod(fd, 0o666 & ~_umask())
-        with os.fdopen(fd, "w", newline="") as f:
-            f.write(text)
+        fill(fd)
         os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise WriteFailed.from_os_error(path, exc) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename.
+
+    Raises
+    ------
+    WriteFailed
+        If it cannot be written; the file that was there is left as it was.
+    """
+    def fill(fd: int) -> None:
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(text)
+
+    _replace(Path(path), fill)
+
+
+def write_bytes(path: str | Path, data: bytes) -> None:
+    """:func:`write_text` for bytes."""
+    def fill(fd: int) -> None:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+
+    _replace(Path(path), fill)
+
+
+def save_figure(fig: Any, path: str | Path, **kwargs: Any) -> Path:
+    """Save a matplotlib figure to ``path`` whole, or not at all (:func:`write_text`'s way).
+
+    ``kwargs`` go to ``fig.savefig``; the format follows the suffix.
+    """
+    path = Path(path)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=path.suffix.lstrip(".") or "png", **kwargs)
+    write_bytes(path, buffer.getvalue())
+    return path
+
+
+def set_aside(path: str | Path, why: str) -> Path:
+    """Rename a file that cannot be read to ``<name>.unreadable-<n>`` beside it, and say so.
+
+    Returns
+    -------
+    Path
+        Where it went.
+    """
+    path = Path(path)
+    n = 1
+    while (aside := path.with_name(f"{path.name}.unreadable-{n}")).exists():
+        n += 1
+    os.replace(path, aside)
+    logger.warning("%s cannot be read (%s): set aside as %s", path, why, aside.name)
+    return aside
 
 
 def write(path: str | Path, obj: Any) -> None:

@@ -94,8 +94,8 @@ def parse_values(name: str, text: str,
     ------
     ParameterError
         For a range whose step is not positive or whose ends are not numbers,
-        for no value at all, or for more than ``max_count`` values (before
-        they are made).
+        for no value at all, an empty item in a list (``1,,2``), or for more
+        than ``max_count`` values (before they are made).
     """
     if ":" in text:
         parts = text.split(":")
@@ -109,7 +109,7 @@ def parse_values(name: str, text: str,
         if not stop >= start:
             raise ParameterError(name, text, "start <= stop in start:stop:step")
         steps = (stop - start) / step + 1e-9
-        if not math.isfinite(steps) or steps + 1 > max_count:
+        if not math.isfinite(steps) or math.floor(steps) + 1 > max_count:
             raise ParameterError(name, text, f"at most {max_count} values",
                                  "raise the limit on cases to run more")
         count = int(math.floor(steps)) + 1
@@ -118,7 +118,11 @@ def parse_values(name: str, text: str,
         values: list[int | float | bool | str] = [round(start + i * step, digits)
                                                   for i in range(count)]
     else:
-        values = [parse_value(v) for v in text.split(",") if v.strip()]
+        items = text.split(",")
+        if any(not v.strip() for v in items) and any(v.strip() for v in items):
+            # "1,,2" is a value left out, not the list 1,2
+            raise ParameterError(name, text, "a,b,c with no empty item")
+        values = [parse_value(v) for v in items if v.strip()]
     if not values:
         raise ParameterError(name, text, "one value or more")
     if len(values) > max_count:

@@ -18,34 +18,54 @@ from pathlib import Path
 from typing import Any
 
 from pyanalysis.cli.options import folder
-from pyanalysis.errors import ParameterError, check_integer, check_nonnegative
+from pyanalysis.errors import (
+    ParameterError,
+    check_finite,
+    check_in_range,
+    check_integer,
+    check_nonnegative,
+    check_positive,
+)
 from pyanalysis.jsonout import dumps
 
-__all__ = ["add_subcommands"]
+__all__ = ["MAX_COUNT", "add_subcommands"]
 
 logger = logging.getLogger(__name__)
 
+#: Multipliers of a mode at most (``pde --count``): ARPACK's work grows with them.
+MAX_COUNT = 20
+
 
 def _values(name: str, text: str) -> list[float]:
-    """``a,b,c`` or ``start:stop:step`` (stop included) as floats."""
+    """``a,b,c`` or ``start:stop:step`` (stop included) as finite floats."""
     from pyanalysis.campaign.plan import parse_values
 
     values = parse_values(name, text)
-    if not values or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                             for v in values):
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         raise ParameterError(name, text, "numbers: a,b,c or start:stop:step")
-    return [float(v) for v in values]
+    return [check_finite(name, float(v)) for v in values]
 
 
 def _modes(text: str) -> list[int]:
-    """Mode numbers, each an integer >= 1."""
-    return [check_integer("modes", round(v) if v == round(v) else v, 1)
-            for v in _values("modes", text)]
+    """Distinct mode numbers, each an integer >= 1, at most :data:`~pyanalysis.pde.maps.MAX_MODES`."""
+    from pyanalysis.pde.maps import MAX_MODES
+
+    modes = [check_integer("modes", int(v) if v.is_integer() else v, 1)
+             for v in _values("modes", text)]
+    if len(set(modes)) != len(modes):
+        raise ParameterError("modes", text, "distinct mode numbers")
+    if len(modes) > MAX_MODES:
+        raise ParameterError("modes", text, f"at most {MAX_MODES} modes",
+                             "each is a Floquet problem of its own")
+    return modes
 
 
 def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
                     as_json: argparse.ArgumentParser) -> None:
     """Register ``pde``, ``pde-onset``, ``pde-map`` and ``pde-levels`` under ``theory``."""
+    from pyanalysis.pde.maps import MAX_POINTS
+    from pyanalysis.pde.params import MAX_GRID
+
     bed = argparse.ArgumentParser(add_help=False)
     group = bed.add_argument_group("the bed and its box")
     group.add_argument("--L", type=float, default=10.0, help="box width (default 10)")
@@ -60,6 +80,8 @@ def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
                        help="mode numbers m, a,b,c or start:stop:step (default 1)")
     group.add_argument("--fineness", type=float, default=1.0,
                        help="resolution over the one that resolves the shocks (default 1)")
+    group.add_argument("--max-grid", type=int, default=MAX_GRID,
+                       help=f"refuse a grid of more cells x steps a period (default {MAX_GRID})")
 
     p = sub.add_parser("pde", parents=[bed, as_json],
                        help="Floquet exponents of the full equations' x-uniform bouncing state")
@@ -69,7 +91,8 @@ def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
                    help="one wavenumber instead of modes (k = 0: the x-uniform perturbations)")
     p.add_argument("--nz", type=int, default=None, help="cells in z (with --steps)")
     p.add_argument("--steps", type=int, default=None, help="steps a period (with --nz)")
-    p.add_argument("--count", type=int, default=3, help="multipliers per mode (default 3)")
+    p.add_argument("--count", type=int, default=3,
+                   help=f"multipliers per mode (default 3, at most {MAX_COUNT})")
     p.set_defaults(func=_cmd_pde)
 
     p = sub.add_parser("pde-onset", parents=[bed, as_json],
@@ -87,6 +110,8 @@ def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
     p.add_argument("--gamma", required=True, help="drives: a,b,c or start:stop:step")
     p.add_argument("--workers", type=int, default=2, help="columns at once (default 2)")
     p.add_argument("--out", type=folder, default=Path("results/pde"), help="output folder")
+    p.add_argument("--max-points", type=int, default=MAX_POINTS,
+                   help=f"refuse a map of more points, values x drives (default {MAX_POINTS})")
     p.set_defaults(func=_cmd_map)
 
     p = sub.add_parser("pde-levels",
@@ -100,28 +125,32 @@ def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
 
 
 def _cmd_levels(args: argparse.Namespace) -> int:
+    from pyanalysis.jsonout import output_folder
     from pyanalysis.pde.maps import LEVELS_FILE, read_map, write_levels
     from pyanalysis.reports.pde import plot_levels
 
-    rows = write_levels(args.out, read_map(args.map_file), args.value, _modes(args.modes))["rows"]
-    figure = plot_levels(rows, args.out / "levels.png")
+    modes = _modes(args.modes)
+    value = check_finite("value", args.value)
+    out = output_folder(args.out, "out")
+    rows = write_levels(out, read_map(args.map_file), value, modes).rows
+    figure = plot_levels(rows, out / "levels.png")
 
     def cell(v: float | None) -> str:
         return "-" if v is None else f"{v:+.4f}"
 
-    print("Gamma  " + "  ".join(f"m={m}: averaged   eq. 9      PDE    " for m in rows[0]
-                                 if m != "gamma"))
+    print("Gamma  " + "  ".join(f"m={m}: averaged   eq. 9      PDE    " for m in modes))
     for r in rows:
-        print(f"{r['gamma']:<6g} " + "  ".join(
-            f"{cell(r[m]['averaged']):>9} {cell(r[m]['eq9']):>9} {cell(r[m]['pde']):>9}    "
-            for m in r if m != "gamma"))
-    print(f"wrote {args.out / LEVELS_FILE} and {figure}")
+        print(f"{r.gamma:<6g} " + "  ".join(
+            f"{cell(v.averaged):>9} {cell(v.eq9):>9} {cell(v.pde):>9}    "
+            for v in r.modes.values()))
+    print(f"wrote {out / LEVELS_FILE} and {figure}")
     return 0
 
 
 def _bed(args: argparse.Namespace, gamma: float = 1.0) -> Any:
     from pyanalysis.pde.params import BedParameters
 
+    check_positive("L", args.L)
     return BedParameters(gamma=gamma, H=args.H, R=args.R, T=args.T, b=args.b, chi=args.chi)
 
 
@@ -133,18 +162,27 @@ def _mode_dict(e: Any) -> dict[str, Any]:
 
 
 def _cmd_pde(args: argparse.Namespace) -> int:
-    from pyanalysis.pde.floquet import floquet_modes
-    from pyanalysis.pde.params import Grid
-    from pyanalysis.pde.stability import ModeExponent, pde_stability, settled_state
+    from pyanalysis.pde.floquet import floquet_modes, linear_size
+    from pyanalysis.pde.params import Grid, check_grid
+    from pyanalysis.pde.stability import ModeExponent, pde_stability, settled_state, wavenumber
 
+    # Everything checked before the base state, which takes seconds to minutes
     params = _bed(args, args.gamma)
     if (args.nz is None) != (args.steps is None):
         raise ParameterError("nz", args.nz, "--nz and --steps together, or neither")
-    grid = Grid(args.nz, args.steps) if args.nz else Grid.resolving(params, args.fineness)
+    grid = check_grid(Grid(args.nz, args.steps), args.max_grid) if args.nz else \
+        Grid.resolving(params, args.fineness, args.max_grid)
     count = check_integer("count", args.count, 1)
+    # ARPACK needs count + 1 < its Krylov space < the unknowns
+    most = min(MAX_COUNT, linear_size(grid.nz) - 4)
+    check_in_range("count", count, 1, most, low_inclusive=True, high_inclusive=True,
+                   reason=f"multipliers per mode on {grid.nz} cells")
     modes = [check_integer("m", args.m, 1)] if args.m is not None else _modes(args.modes)
     if args.k is not None:
         check_nonnegative("k", args.k)
+    else:
+        for m in modes:
+            wavenumber(m, args.L, args.sides)
     base = settled_state(params, grid)
     if args.k is not None:
         result = floquet_modes(base, args.k, count=count)
@@ -183,7 +221,8 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     low, high = parse_range("range", args.gamma_range)
     result = pde_onset(_bed(args), _modes(args.modes), low, high, args.tol, args.scan, args.L,
                        args.sides, args.fineness,
-                       progress=lambda g, e, m: logger.info("Gamma %.4g: %.5f (m = %d)", g, e, m))
+                       progress=lambda g, e, m: logger.info("Gamma %.4g: %.5f (m = %d)", g, e, m),
+                       max_grid=args.max_grid)
     if args.json:
         print(dumps({"found": result.found, "gamma_c": result.gamma_c,
                      "bracket": result.bracket, "message": result.message,
@@ -195,17 +234,17 @@ def _cmd_onset(args: argparse.Namespace) -> int:
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from pyanalysis.pde.maps import stability_map
+    from pyanalysis.pde.maps import map_path, stability_map
     from pyanalysis.reports.pde import plot_map
 
     table = stability_map(args.out, args.axis, _values("values", args.values),
                           _values("gamma", args.gamma), _modes(args.modes), _bed(args), args.L,
-                          args.sides, args.fineness, args.workers)
-    figure = plot_map(table, args.out / f"map_{args.axis}.png")
-    for c in table["columns"]:
-        where = (f"Gamma_c = {c['gamma_c']:.3f}" if c["gamma_c"] is not None else
-                 f"stable (largest {c['largest']:+.4f}, m = {c['mode']}, "
-                 f"at Gamma = {c['at_gamma']:g})")
-        print(f"{args.axis} = {c[args.axis]:g}: {where}", file=sys.stdout)
-    print(f"wrote {args.out / f'map_{args.axis}.json'} and {figure}")
+                          args.sides, args.fineness, args.workers, max_points=args.max_points,
+                          max_grid=args.max_grid)
+    figure = plot_map(table, Path(args.out) / f"map_{args.axis}.png")
+    for c in table.columns:
+        where = (f"Gamma_c = {c.gamma_c:.3f}" if c.gamma_c is not None else
+                 f"stable (largest {c.largest:+.4f}, m = {c.mode}, at Gamma = {c.at_gamma:g})")
+        print(f"{args.axis} = {c.value:g}: {where}", file=sys.stdout)
+    print(f"wrote {map_path(args.out, args.axis)} and {figure}")
     return 0

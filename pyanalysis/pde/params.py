@@ -16,9 +16,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pyanalysis.continuum import Closure
-from pyanalysis.errors import check_in_range, check_integer, check_positive
+from pyanalysis.errors import ParameterError, check_in_range, check_integer, check_positive
 
-__all__ = ["BedParameters", "Grid"]
+__all__ = ["MAX_GRID", "BedParameters", "Grid", "check_grid"]
+
+#: Cells times steps a period above which a grid is refused unless asked for:
+#: the base state keeps every step of a period, 24 bytes a cell, so 4096 x
+#: 4096 is about 400 MB and some minutes a period (the paper's scene resolves
+#: at 800 x 800).  A mistyped fineness or height must not fill the memory.
+MAX_GRID = 4096 * 4096
 
 Array = NDArray[np.float64]
 
@@ -108,7 +114,8 @@ class Grid:
         return H / self.nz
 
     @classmethod
-    def resolving(cls, params: BedParameters, fineness: float = 1.0) -> Grid:
+    def resolving(cls, params: BedParameters, fineness: float = 1.0,
+                  max_grid: int = MAX_GRID) -> Grid:
         """The grid that resolves the shocks of ``params``.
 
         A shock is about nu (1 + chi)/c wide (c at the mean density): the cell
@@ -117,10 +124,36 @@ class Grid:
         of 16.  For the paper's scene (nu = 0.1, c = 3.16) that is 800 cells
         and 800 steps a period, where the exponents have converged in the
         step to 6e-4 of their value (README).
+
+        Raises
+        ------
+        ParameterError
+            For a grid of more than ``max_grid`` cells times steps (before it
+            is made): a large H, R or fineness.
         """
         fineness = check_positive("fineness", fineness)
-        c = math.sqrt(float(params.closure.pressure_slope(np.array(params.rho_mean))))
-        h = 0.4 * params.nu * (1.0 + params.chi) / c / fineness
-        nz = 16 * math.ceil(params.H / h / 16 - 1e-9)
+        max_grid = check_integer("max_grid", max_grid, 1)
+        with np.errstate(all="ignore"):
+            c = math.sqrt(float(params.closure.pressure_slope(np.array(params.rho_mean))))
+            h = 0.4 * params.nu * (1.0 + params.chi) / c / fineness
+            cells = params.H / h
+            steps = max(400 * fineness, math.pi * c * cells / params.H)
+        if not (math.isfinite(cells) and math.isfinite(steps) and cells * steps <= max_grid):
+            raise ParameterError(
+                "grid", f"{cells:.3g} cells x {steps:.3g} steps a period",
+                f"at most max_grid = {max_grid} cells x steps",
+                f"from H = {params.H:g}, R = {params.R:g}, T = {params.T:g}, chi = "
+                f"{params.chi:g} and fineness = {fineness:g}; raise --max-grid to run it")
+        nz = 16 * math.ceil(cells / 16 - 1e-9)
         steps = 16 * math.ceil(max(400 * fineness, math.pi * c * nz / params.H) / 16 - 1e-9)
-        return cls(nz, steps)
+        return check_grid(cls(nz, steps), max_grid)
+
+
+def check_grid(grid: Grid, max_grid: int = MAX_GRID) -> Grid:
+    """``grid`` after checking that its cells times steps are at most ``max_grid``."""
+    max_grid = check_integer("max_grid", max_grid, 1)
+    if grid.nz * grid.steps > max_grid:
+        raise ParameterError("grid", f"{grid.nz} cells x {grid.steps} steps a period",
+                             f"at most max_grid = {max_grid} cells x steps",
+                             "raise --max-grid to run it")
+    return grid

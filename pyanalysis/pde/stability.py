@@ -22,10 +22,16 @@ from typing import Literal, get_args
 import numpy as np
 from numpy.typing import NDArray
 
-from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
+from pyanalysis.errors import (
+    ParameterError,
+    check_choice,
+    check_in_range,
+    check_integer,
+    check_positive,
+)
 from pyanalysis.pde.base import BaseState, periodic_state
 from pyanalysis.pde.floquet import FloquetMode, floquet_modes, newton_step
-from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.params import MAX_GRID, BedParameters, Grid
 
 __all__ = [
     "Sides",
@@ -44,6 +50,8 @@ logger = logging.getLogger(__name__)
 #: Side walls, and the wavenumbers that fit them.
 Sides = Literal["slip", "cyclic"]
 SIDES: tuple[Sides, ...] = get_args(Sides)
+#: Drives of an onset's first pass at most (each costs a base state, seconds to minutes).
+MAX_SCAN = 100
 
 
 
@@ -180,7 +188,8 @@ class PdeOnset:
 def pde_onset(params: BedParameters, modes: Sequence[int], low: float, high: float,
               tolerance: float = 1e-3, scan: int = 5, L: float = 10.0, sides: Sides = "slip",
               fineness: float = 1.0,
-              progress: Callable[[float, float, int], None] | None = None) -> PdeOnset:
+              progress: Callable[[float, float, int], None] | None = None,
+              max_grid: int = MAX_GRID) -> PdeOnset:
     """Scan Gamma over [low, high], then bisect the first sign change of the largest exponent.
 
     Parameters
@@ -200,13 +209,31 @@ def pde_onset(params: BedParameters, modes: Sequence[int], low: float, high: flo
         Of :meth:`Grid.resolving`, at each drive.
     progress : callable, optional
         Called with each drive, its largest exponent and mode.
+    max_grid : int
+        The largest grid (cells times steps) allowed (:meth:`Grid.resolving`).
+
+    Raises
+    ------
+    ParameterError
+        Before any state is computed: for a range, modes, box or grid out of
+        range.
     """
     low = check_positive("low", low) if low != 0 else 0.0
     high = check_positive("high", high)
     if high <= low:
         raise ParameterError("high", high, f"high > low = {low:g}")
-    tolerance = check_positive("tolerance", tolerance)
+    tolerance = check_in_range("tolerance", tolerance, 1e-9, math.inf, low_inclusive=True,
+                               reason="each halving of the bracket costs a base state")
     scan = check_integer("scan", scan, 2)
+    if scan > MAX_SCAN:
+        raise ParameterError("scan", scan, f"2 <= scan <= {MAX_SCAN}",
+                             "each drive of the scan costs a base state")
+    if not modes:
+        raise ParameterError("modes", list(modes), "one or more mode numbers")
+    for m in modes:
+        wavenumber(m, L, sides)
+    # The grid does not depend on the drive: one check before the first state
+    Grid.resolving(replace(params, gamma=high), fineness, max_grid)
     samples: list[tuple[float, float, int]] = []
 
     def largest(gamma: float) -> float:

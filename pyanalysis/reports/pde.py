@@ -9,9 +9,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from pyanalysis.jsonout import save_figure
+
+if TYPE_CHECKING:
+    from pyanalysis.pde.maps import LevelRow, StabilityMap
 
 __all__ = ["plot_map", "plot_levels"]
 
@@ -35,7 +40,7 @@ def _paper_onsets(axis: str, values: list[float], base: dict[str, float],
     return curves
 
 
-def plot_map(table: dict[str, Any], path: str | Path) -> Path:
+def plot_map(table: StabilityMap, path: str | Path) -> Path:
     """The largest exponent over (Gamma, axis), its zero contour and the paper's onsets."""
     import matplotlib
 
@@ -46,7 +51,7 @@ def plot_map(table: dict[str, Any], path: str | Path) -> Path:
     from pyanalysis.pde.maps import exponent_grid
 
     path = Path(path)
-    axis, values, gammas = table["axis"], table["values"], table["gammas"]
+    axis, values, gammas = table.axis, table.values, table.gammas
     grid = exponent_grid(table)
     fig, ax = plt.subplots(figsize=(7, 4.8))
     finite = grid[np.isfinite(grid)]
@@ -57,44 +62,49 @@ def plot_map(table: dict[str, Any], path: str | Path) -> Path:
     fig.colorbar(mesh, ax=ax, label="largest growth exponent (per unit time)")
     if finite.size and finite.min() < 0 < finite.max() and min(grid.shape) > 1:
         ax.contour(gammas, values, grid, levels=[0.0], colors="k", linewidths=1.5)
-    for (label, curve), style in zip(_paper_onsets(axis, values, table["base"],
-                                                    table["L"]).items(), ("--", ":")):
+    for (label, curve), style in zip(_paper_onsets(axis, values, table.base,
+                                                    table.L).items(), ("--", ":")):
         ax.plot(curve, values, "k" + style, label=f"paper's onset, m = 1, {label}")
     if axis in ("H", "T", "R") and min(values) > 0:
         ax.set_yscale("log")
     ax.set_xlabel("Gamma")
     ax.set_ylabel(axis)
-    ax.set_title(f"PDE Floquet: largest exponent over m = {min(table['modes'])}.."
-                 f"{max(table['modes'])} ({table['sides']} sides, L = {table['L']:g})",
+    ax.set_title(f"PDE Floquet: largest exponent over m = {min(table.modes)}.."
+                 f"{max(table.modes)} ({table.sides} sides, L = {table.L:g})",
                  fontsize=9)
-    ax.legend(fontsize=7, loc="upper right")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path
 
 
-def plot_levels(rows: list[dict[str, Any]], path: str | Path) -> Path:
+def plot_levels(rows: list[LevelRow], path: str | Path) -> Path:
     """Exponent against Gamma per mode: averaged, eq. 9 Floquet and the PDE.
 
     ``rows`` (from :func:`pyanalysis.pde.maps.theory_levels`) hold ``gamma``
     and, per mode, ``averaged``, ``eq9`` and ``pde`` (None where undefined)."""
+    from pyanalysis.errors import ParameterError
+
+    if not rows:
+        raise ParameterError("rows", rows, "one drive or more")
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     path = Path(path)
-    modes = [key for key in rows[0] if key != "gamma"]
+    modes = list(rows[0].modes)
     fig, axes = plt.subplots(1, len(modes), figsize=(5 * len(modes), 4), sharey=True,
                              squeeze=False)
     axes = axes[0]
-    gammas = [r["gamma"] for r in rows]
+    gammas = [r.gamma for r in rows]
     for ax, m in zip(axes, modes):
         for key, label, style in (("averaged", "averaged coefficients (max over q)", "--"),
                                   ("eq9", "Floquet of eq. 9 (max over q)", ":"),
                                   ("pde", "PDE Floquet (this model)", "-o")):
-            values = [math.nan if r[m][key] is None else r[m][key] for r in rows]
+            values = [math.nan if (v := getattr(r.modes[m], key)) is None else v for r in rows]
             ax.plot(gammas, values, style, ms=3, label=label)
         ax.axhline(0.0, color="k", lw=0.8)
         ax.set_title(f"m = {m}")
@@ -103,6 +113,6 @@ def plot_levels(rows: list[dict[str, Any]], path: str | Path) -> Path:
     axes[0].set_ylabel("growth exponent (per unit time)")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
     return path

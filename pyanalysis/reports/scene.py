@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from pyanalysis.experiments.scenes import measure_scenes
-from pyanalysis.jsonout import output_folder
+from pyanalysis.jsonout import output_folder, save_figure
 from pyanalysis.jsonout import write as write_json
 from pyanalysis.measures.scene import SceneMeasures
 
@@ -78,7 +78,7 @@ def plot_probe(path: str | Path, measures: SceneMeasures) -> Path:
     close.legend(lines, [ln.get_label() for ln in lines], loc="upper right", fontsize=8,
                  frameon=False)
     out = Path(path)
-    fig.savefig(out, dpi=150)
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
     logger.info("wrote %s", out)
     return out
@@ -128,7 +128,7 @@ def plot_mean_flow(path: str | Path, measures: SceneMeasures, arrows: int = 16) 
                  r"velocity $\langle\rho U\rangle/\langle\rho\rangle$"
                  f" (largest {mf['max_mean_speed']:.3g})", fontsize=8)
     out = Path(path)
-    fig.savefig(out, dpi=150)
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
     logger.info("wrote %s", out)
     return out
@@ -154,8 +154,8 @@ def write_report(out: Path, names: list[str], test: bool = False,
         For an unknown scene, one that has not been run, or an output folder
         that cannot be written.
     """
-    measured = measure_scenes(names, test, preset)
     output_folder(out, "out")
+    measured = measure_scenes(names, test, preset)
     summary: dict[str, Any] = {}
     for name, measures in measured.items():
         probe_png, flow_png = FIGURES[name]

@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt
 
 from pyanalysis import jsonout
 from pyanalysis.experiments.study.analysis import OUTPUTS
+from pyanalysis.jsonout import save_figure
 
 __all__ = ["write_study"]
 
@@ -92,7 +93,7 @@ def _plot_pareto(path: Path, analysis: dict[str, Any]) -> None:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -113,8 +114,7 @@ def write_study(out: str | Path, analysis: dict[str, Any], meta: dict[str, Any])
     list of Path
         The files written.
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = jsonout.output_folder(out, "out")
     files = [out / "study.md", out / "study.json", out / "pareto.png"]
     jsonout.write_text(files[0], _markdown(analysis, meta))
     jsonout.write(files[1], {"meta": meta, "scenes": analysis})

@@ -20,6 +20,7 @@ import numpy as np
 from matplotlib.ticker import NullFormatter
 from tqdm import tqdm
 
+from pyanalysis.jsonout import save_figure
 from pyanalysis.theory.onset import Method, onset
 from pyanalysis.theory.stability import ModelParameters, sigma_eff
 
@@ -70,7 +71,7 @@ def plot_fig1(path: str | Path, params: ModelParameters | None = None, *,
     ax.set_title(rf"$L = {p.L:g},\ R = {p.R:g},\ T = {p.T:g},\ m = {p.m}$", fontsize=10)
     ax.legend(frameon=False)
     out = Path(path)
-    fig.savefig(out, dpi=150)
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
     return out
 
@@ -140,6 +141,6 @@ def plot_stability_map(path: str | Path, params: ModelParameters | None = None,
     fig.suptitle(rf"onset of convection, mode $m = {p.m}$ (base $L = {p.L:g}$, "
                  rf"$R = {p.R:g}$, $T = {p.T:g}$)", fontsize=10)
     out = Path(path)
-    fig.savefig(out, dpi=150)
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
     return out

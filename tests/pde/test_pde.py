@@ -155,19 +155,19 @@ def test_a_map_column_halves_its_step_where_the_stages_fail(monkeypatch: pytest.
     bed = BedParameters(gamma=1.0, R=1.0)
     points = column(bed, "H", 10.0, [2.0, 3.0], [1], 10.0, "slip", 0.05)
     coarse = Grid.resolving(BedParameters(gamma=3.0, R=1.0), 0.05)
-    assert points[0]["grid"] == [coarse.nz, coarse.steps] and points[0]["exponents"]["1"] < 0
-    assert points[1]["grid"] == [coarse.nz, 2 * coarse.steps]
+    assert points[0].grid == (coarse.nz, coarse.steps) and points[0].exponents["1"] < 0
+    assert points[1].grid == (coarse.nz, 2 * coarse.steps)
     # The same number as that grid's own, from the same start
     direct = pde_maps.settled_state(BedParameters(gamma=3.0, R=1.0),
                                     Grid(coarse.nz, 2 * coarse.steps))
     exponent = floquet_modes(direct, math.pi / 10.0, count=2).leading.exponent
-    assert points[1]["exponents"]["1"] == pytest.approx(exponent, rel=1e-9)
+    assert points[1].exponents["1"] == pytest.approx(exponent, rel=1e-9)
 
     # A step that is still too long once halved is a point's named failure
     monkeypatch.setattr(pde_maps, "_REFINEMENTS", 1)
     failed = column(bed, "H", 10.0, [3.0], [1], 10.0, "slip", 0.025)[0]
-    assert "exponents" not in failed
-    assert failed["failed"].startswith("grid = '16 cells, 32 steps a period' is out of range")
+    assert failed.largest is None and failed.failed is not None
+    assert failed.failed.startswith("grid = '16 cells, 32 steps a period' is out of range")
 
 
 @pytest.mark.heavy
@@ -193,5 +193,6 @@ def test_a_map_point_that_grows_on_a_coarse_grid_is_decided_on_the_resolving_gri
     monkeypatch.setattr(pde_maps, "pde_stability", coarse_grows)
     point = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 0.5)[0]
     direct = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 1.0)[0]
-    assert point["grid"] == [resolving.nz, resolving.steps]
-    assert point["coarse_largest"] > 0 > point["largest"] == direct["largest"]
+    assert point.grid == (resolving.nz, resolving.steps)
+    assert point.largest is not None and point.coarse_largest is not None
+    assert point.coarse_largest > 0 > point.largest == direct.largest
