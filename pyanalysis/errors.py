@@ -263,6 +263,9 @@ def check_nonnegative(name: str, value: ArrayLike) -> NDArray[np.float64]:
 
     Used for wavenumber arrays; a scalar comes back as a 0-d array.
     """
+    # Text that reads as a number ('0.2') is a mix-up of arguments, not a value
+    if np.asarray(value).dtype.kind not in "iuf":
+        raise ParameterError(name, value, f"real {name} >= 0", "not numeric")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

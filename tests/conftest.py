@@ -9,6 +9,8 @@ skipped with the reason, so ``-m "not solver"`` is the fast subset and
 
 from __future__ import annotations
 
+import subprocess
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -30,3 +32,34 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.get_closest_marker("solver"):
             item.add_marker(skip)
+
+
+@pytest.fixture
+def small_disk(tmp_path: Path) -> Iterator[Path]:
+    """A folder on a 1 MB tmpfs of its own (mounted as root; skipped otherwise), to fill
+    or make read-only; unmounted afterwards."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(disk)],
+                      capture_output=True).returncode:
+        pytest.skip("cannot mount a tmpfs here (needs root)")
+    try:
+        yield disk
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+@pytest.fixture
+def full_disk(small_disk: Path) -> Iterator[Callable[[], Path]]:
+    """``fill()`` fills :func:`small_disk` to the last byte and returns the filler, to delete."""
+    def fill() -> Path:
+        filler = small_disk / "filler"
+        with filler.open("wb") as f:
+            try:
+                f.write(b"x" * (2 << 20))
+                f.flush()
+            except OSError:
+                pass
+        return filler
+
+    yield fill

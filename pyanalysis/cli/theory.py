@@ -27,12 +27,15 @@ from pyanalysis.errors import ParameterError, check_integer, check_nonnegative
 from pyanalysis.jsonout import dumps, output_folder
 from pyanalysis.jsonout import write as write_json
 from pyanalysis.theory.bounce import bounce
-from pyanalysis.theory.onset import METHODS, Method, OnsetResult, onset, onset_over_modes
+from pyanalysis.theory.onset import MAX_M, METHODS, Method, OnsetResult, onset, onset_over_modes
 from pyanalysis.theory.stability import ModelParameters, sigma_eff
 
-__all__ = ["add_parser"]
+__all__ = ["MAX_Q", "add_parser"]
 
 logger = logging.getLogger(__name__)
+
+#: Rows of ``theory sigma`` at most (2e9 asked for 14.9 GiB).
+MAX_Q = 100_000
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -59,7 +62,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
     p = sub.add_parser("onset", parents=[model, as_json], help="critical Gamma_c and q_c")
     p.add_argument("--M", type=int, default=None,
-                   help="take the lowest onset over modes m = 1..M (overrides --m)")
+                   help=f"take the lowest onset over modes m = 1..M (overrides --m; M <= {MAX_M})")
     p.add_argument("--method", choices=METHODS, default="averaged",
                    help="averaged: eq. 11 (paper); rate: mean Re sigma_+; floquet: exact ODE")
     p.add_argument("--xtol", type=float, default=1e-10, help="tolerance on Gamma_c")
@@ -69,7 +72,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--gamma", type=float, required=True, help="drive Gamma")
     p.add_argument("--q-min", type=float, default=0.0, help="smallest q (default 0)")
     p.add_argument("--q-max", type=float, default=1.0, help="largest q (default 1)")
-    p.add_argument("--n", type=int, default=21, help="number of q values (default 21)")
+    p.add_argument("--n", type=int, default=21,
+                   help=f"number of q values (default 21, at most {MAX_Q})")
     p.set_defaults(func=_checked(_cmd_sigma))
 
     p = sub.add_parser("fig1", parents=[model], help="sigma_eff(q) at 1.05, Gamma_c, 1.2 (Fig. 1)")
@@ -106,6 +110,9 @@ def _params(args: argparse.Namespace) -> ModelParameters:
 
 def _methods(text: str) -> tuple[Method, ...]:
     names = tuple(x.strip() for x in text.split(",") if x.strip())
+    if not names:
+        # "," drew an empty map
+        raise ParameterError("methods", text, "one or more of " + ",".join(METHODS))
     for name in names:
         if name not in METHODS:
             raise ParameterError("methods", text, "comma-separated subset of " + ",".join(METHODS))
@@ -153,6 +160,8 @@ def _cmd_onset(args: argparse.Namespace) -> int:
 def _cmd_sigma(args: argparse.Namespace) -> int:
     params = _params(args)
     n = check_integer("n", args.n, 1)
+    if n > MAX_Q:
+        raise ParameterError("n", n, f"1 <= n <= {MAX_Q}", "a table to print, not to fill the memory")
     q_min = float(check_nonnegative("q-min", args.q_min))
     q_max = float(check_nonnegative("q-max", args.q_max))
     if q_max < q_min:

@@ -33,7 +33,12 @@ from pyanalysis.theory.stability import (
     sigma_m,
 )
 
-__all__ = ["Method", "METHODS", "OnsetResult", "peak_function", "onset", "onset_over_modes"]
+__all__ = ["MAX_M", "Method", "METHODS", "OnsetResult", "peak_function", "onset",
+           "onset_over_modes"]
+
+#: Modes of :func:`onset_over_modes` at most: each is an onset search of its
+#: own (0.1 s to seconds; 1000 took more than two minutes).
+MAX_M = 100
 
 logger = logging.getLogger(__name__)
 
@@ -231,6 +236,8 @@ def onset_over_modes(
         if no mode has an onset), and all per-mode results.
     """
     M = check_integer("M", M, 1)
+    if M > MAX_M:
+        raise ParameterError("M", M, f"1 <= M <= {MAX_M}", "each mode is an onset search")
     results = [onset(replace(params, m=m), method, **kwargs) for m in range(1, M + 1)]
     found = [r for r in results if r.found]
     best = min(found, key=lambda r: r.gamma_c) if found else results[0]

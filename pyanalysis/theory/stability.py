@@ -16,16 +16,20 @@ without the averaging.
 
 from __future__ import annotations
 
+import functools
+import inspect
 import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
 from pyanalysis.errors import (
+    ParameterError,
     check_in_range,
     check_integer,
     check_nonnegative,
@@ -34,6 +38,7 @@ from pyanalysis.errors import (
 from pyanalysis.theory.bounce import Bounce, bounce
 
 __all__ = [
+    "SCALES",
     "ModelParameters",
     "Coefficients",
     "Peak",
@@ -52,6 +57,9 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 Array = NDArray[np.float64]
+
+#: The range of R, T and L (and the top of chi's): their squares stay finite floats.
+SCALES = (1e-100, 1e100)
 
 
 @dataclass(frozen=True)
@@ -84,12 +92,18 @@ class ModelParameters:
     m: int = 1
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "R", check_positive("R", self.R))
-        object.__setattr__(self, "T", check_positive("T", self.T))
-        object.__setattr__(self, "L", check_positive("L", self.L))
-        object.__setattr__(self, "chi", check_in_range("chi", self.chi, 0.0, math.inf,
-                                                        low_inclusive=True))
+        # The coefficients square R, L and the wavenumbers: beyond these scales a
+        # float overflows (R = 1e160, L = 1e-300 did), long before any physics
+        for name in ("R", "T", "L"):
+            object.__setattr__(self, name, check_in_range(
+                name, getattr(self, name), SCALES[0], SCALES[1], low_inclusive=True,
+                high_inclusive=True, reason="its square must be a finite float"))
+        object.__setattr__(self, "chi", check_in_range("chi", self.chi, 0.0, SCALES[1],
+                                                        low_inclusive=True, high_inclusive=True))
         object.__setattr__(self, "m", check_integer("m", self.m, 1))
+        if self.m > SCALES[1] * self.L:
+            raise ParameterError("m", self.m, f"m <= {SCALES[1]:g} L",
+                                 "(pi m/L)^2 must be a finite float")
 
     @property
     def Rh(self) -> float:
@@ -100,6 +114,23 @@ class ModelParameters:
     def p2(self) -> float:
         """Squared horizontal wavenumber ``(pi m / L)^2``."""
         return (math.pi * self.m / self.L) ** 2
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _checks_params(function: _F) -> _F:
+    """Refuse a ``params`` argument that is not a :class:`ModelParameters`, naming it."""
+    signature = inspect.signature(function)
+
+    @functools.wraps(function)
+    def checked(*args: Any, **kwargs: Any) -> Any:
+        params = signature.bind(*args, **kwargs).arguments.get("params")
+        if not isinstance(params, ModelParameters):
+            raise ParameterError("params", params, "a ModelParameters")
+        return function(*args, **kwargs)
+
+    return checked  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -146,6 +177,7 @@ def _q_array(q: ArrayLike) -> Array:
     return check_nonnegative("q", q)
 
 
+@_checks_params
 def coefficients(q: ArrayLike, gamma: float, params: ModelParameters) -> Coefficients:
     """The coefficients ``B, C, D, E`` and ``D0`` of eq. (9).
 
@@ -182,6 +214,7 @@ def _coefficients(q: Array, b: Bounce, p: ModelParameters) -> Coefficients:
     )
 
 
+@_checks_params
 def inhomogeneous_terms(
     tau: ArrayLike, q: ArrayLike, gamma: float, params: ModelParameters
 ) -> tuple[Array, Array, Array]:
@@ -246,6 +279,7 @@ def _averages(b: Bounce) -> _Averages:
     return _Averages(ell=ell, m=m, cos=i_cos / T, sin=i_sin / T)
 
 
+@_checks_params
 def flight_averages(q: ArrayLike, gamma: float, params: ModelParameters) -> tuple[Array, Array, Array]:
     """Flight-time averages ``<L_q>, <M_q>, <N_q>`` in closed form.
 
@@ -280,6 +314,7 @@ def _tilde(q: Array, b: Bounce, p: ModelParameters) -> tuple[Coefficients, Array
     return c, c.C - lbar, c.D - mbar, c.E - nbar
 
 
+@_checks_params
 def sigma_pm(q: ArrayLike, gamma: float,
              params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
     """Frozen flight-phase growth rates ``sigma_+`` and ``sigma_-`` of eq. (10).
@@ -302,6 +337,7 @@ def sigma_pm(q: ArrayLike, gamma: float,
     return 0.5 * (-bc + root), 0.5 * (-bc - root)
 
 
+@_checks_params
 def sigma_pm_contact(q: ArrayLike,
                      params: ModelParameters) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
     """Contact-phase growth rates ``sigma_pm = -B/2 +- sqrt(B^2 - 4 D0)/2``."""
@@ -312,6 +348,7 @@ def sigma_pm_contact(q: ArrayLike,
     return 0.5 * (-bb + root), 0.5 * (-bb - root)
 
 
+@_checks_params
 def sigma_eff(q: ArrayLike, gamma: float, params: ModelParameters) -> Array:
     """The paper's averaged instability criterion ``sigma_eff(q)`` (eq. 11).
 
@@ -347,6 +384,7 @@ def sigma_eff(q: ArrayLike, gamma: float, params: ModelParameters) -> Array:
     return b.tau0 * flight - (2.0 * math.pi - b.tau0) * c.B**2 * c.D0
 
 
+@_checks_params
 def sigma_eff_zero(params: ModelParameters) -> float:
     """Closed form of ``sigma_eff(q = 0) = -2 pi T (pi m / L)^6 / Rh^2``.
 
@@ -355,6 +393,7 @@ def sigma_eff_zero(params: ModelParameters) -> float:
     return -2.0 * math.pi * params.T * params.p2**3 / params.Rh**2
 
 
+@_checks_params
 def growth_rate_averaged(q: ArrayLike, gamma: float, params: ModelParameters) -> Array:
     """Time-weighted mean of ``Re sigma_+`` over one cycle, a growth rate per unit time.
 
@@ -380,6 +419,7 @@ def _cubic(b: Bounce, p: ModelParameters) -> tuple[float, float, float]:
     return b.landing_velocity**2 / b.tau0, b.tau0 * e1, 2.0 * math.pi * p.T
 
 
+@_checks_params
 def sigma_m(gamma: float, params: ModelParameters) -> Peak:
     """Maximum ``sigma_m`` of ``sigma_eff(q)`` over ``q >= 0`` and its position ``q_m``.
 

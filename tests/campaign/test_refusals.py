@@ -12,6 +12,7 @@ import math
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -28,9 +29,10 @@ from pyanalysis.foam import check_parameters
 from pyanalysis.jsonout import write
 
 
-def refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str) -> str:
-    """Run the command line; it must exit 2 with one line naming ``words``."""
-    assert main(argv) == 2
+def refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str,
+            status: int = 2) -> str:
+    """Run the command line; it must exit ``status`` (2) with one line naming ``words``."""
+    assert main(argv) == status
     err = capsys.readouterr().err
     assert err.count("\n") == 1, err
     assert "Traceback" not in err
@@ -280,3 +282,64 @@ def test_units_of_an_overflowing_drive_are_refused(capsys: pytest.CaptureFixture
     refused(["units", "--frequency", "1e308", "--amplitude", "0.002", "--width", "0.006",
              "--height", "0.006", "--nu", "5e-3", "--temperature", "0.0018"], capsys,
             "frequency")
+
+
+# --- Issue 20: the theory's overflows and unbounded work, refused in one line ----------
+
+@pytest.mark.parametrize(("args", "named"), [
+    # Before: OverflowError tracebacks
+    (["onset", "--R", "1e160"], "R = 1e+160"),
+    (["onset", "--L", "1e-300"], "L = 1e-300"),
+    (["fig1", "--R", "1e160", "-o", "f.png"], "R = 1e+160"),
+    (["sigma", "--gamma", "1.2", "--L", "1e-300"], "L = 1e-300"),
+    # Before: 14.9 GiB tried; more than 120 s without a bound
+    (["sigma", "--gamma", "1.2", "--n", "2000000000"], "n <= 100000"),
+    (["onset", "--M", "1000"], "M <= 100"),
+    # Before: an empty map drawn
+    (["map", "--methods", ",", "-o", "m.png"], "methods"),
+    (["all", "--methods", ",", "--out", "o"], "methods"),
+])
+def test_theory_refuses_overflows_and_unbounded_work(tmp_path: Path, args: list[str], named: str,
+                                                     capsys: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    refused(["theory", *args], capsys, named)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_theory_functions_refuse_what_is_not_their_input() -> None:
+    from pyanalysis.theory.stability import ModelParameters, sigma_eff
+
+    # Before: '0.2' was read as a number; None raised AttributeError
+    with pytest.raises(ParameterError, match="q = '0.2'"):
+        sigma_eff("0.2", 1.2, ModelParameters())
+    with pytest.raises(ParameterError, match="params = None"):
+        sigma_eff(0.2, 1.2, None)  # type: ignore[arg-type]
+    assert sigma_eff(np.array([0.2]), 1.2, ModelParameters()).shape == (1,)
+
+
+@pytest.mark.parametrize("command", [["fig1", "-o"], ["all", "--out"]])
+def test_a_full_disk_is_named_and_leaves_no_empty_figure(
+        small_disk: Path, full_disk: Callable[[], Path], command: list[str],
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """Before: tracebacks, and 0-byte fig1.png left behind."""
+    target = small_disk / "fig1.png" if command[0] == "fig1" else small_disk
+    filler = full_disk()
+    refused(["theory", command[0], command[1], str(target)], capsys, "could not write",
+            "No space left on device", status=1)
+    assert [p.name for p in small_disk.iterdir()] == ["filler"]
+    filler.unlink()
+    if command[0] == "fig1":
+        assert main(["theory", "fig1", "-o", str(target)]) == 0
+        assert target.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_parse_values_keeps_its_limit_exact_and_refuses_empty_items() -> None:
+    # Before: 5 values with a limit of 5 were "at most 5 values"; 1,,2 was read as 1,2
+    assert parse_values("Gamma", "1:1.4:0.1", 5) == [1.0, 1.1, 1.2, 1.3, 1.4]
+    with pytest.raises(ParameterError, match="at most 5 values"):
+        parse_values("Gamma", "1:1.5:0.1", 5)
+    with pytest.raises(ParameterError, match="no empty item"):
+        parse_values("Gamma", "1,,2")
+    with pytest.raises(ParameterError, match="no empty item"):
+        parse_values("Gamma", "1,2,")

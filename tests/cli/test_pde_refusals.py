@@ -19,7 +19,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -191,20 +191,6 @@ def test_a_file_as_out_is_refused_before_computing(tmp_path: Path, fake_columns:
     assert fake_columns() == []
 
 
-@pytest.fixture
-def small_disk(tmp_path: Path) -> Iterator[Path]:
-    """A 1 MB tmpfs (as root), unmounted afterwards."""
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(disk)],
-                      capture_output=True).returncode:
-        pytest.skip("cannot mount a tmpfs here (needs root)")
-    try:
-        yield disk
-    finally:
-        subprocess.run(["umount", "-l", str(disk)], check=False)
-
-
 def test_a_read_only_out_is_refused_before_computing(small_disk: Path, fake_columns: Calls,
                                                      capsys: pytest.CaptureFixture[str]) -> None:
     """Before: it computed, then failed and lost the work (root ignores chmod: a ro mount)."""
@@ -215,12 +201,11 @@ def test_a_read_only_out_is_refused_before_computing(small_disk: Path, fake_colu
 
 
 def test_a_full_disk_is_a_named_error_and_the_map_so_far_is_kept(
-        small_disk: Path, fake_columns: Calls, capsys: pytest.CaptureFixture[str]) -> None:
+        small_disk: Path, full_disk: Callable[[], Path], fake_columns: Calls,
+        capsys: pytest.CaptureFixture[str]) -> None:
     assert main([*MAP, "--values", "4", "--gamma", "1.2", "--out", str(small_disk)]) == 0
     kept = (small_disk / "map_H.json").read_text()
-    filler = small_disk / "filler"
-    with filler.open("wb") as f, pytest.raises(OSError):
-        f.write(b"x" * (2 << 20))
+    filler = full_disk()
     refused([*MAP, "--values", "8", "--gamma", "1.2", "--out", str(small_disk)], capsys,
             "could not write", "map_H.json", "No space left on device", status=1)
     assert (small_disk / "map_H.json").read_text() == kept
