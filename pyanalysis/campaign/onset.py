@@ -20,7 +20,7 @@ from pyanalysis import jsonout
 from pyanalysis.analysis.onset_search import OnsetSearch, bifurcation_fit
 from pyanalysis.analysis.seeding import Seed
 from pyanalysis.campaign.lock import campaign_lock
-from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, plan_cases
+from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, MAX_SAMPLES, MAX_WRITES, plan_cases
 from pyanalysis.campaign.run import run_campaign
 from pyanalysis.campaign.sweep import DEFAULT_SIDES, check_onset_search
 from pyanalysis.errors import ParameterError, check_integer
@@ -78,7 +78,8 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, hi
                      tolerance: float, out: str | Path, workers: int = 1, processes: int = 1,
                      initial: int = INITIAL_POINTS, progress: bool = False, remeasure: bool = False,
                      max_cases: int = MAX_CASES, max_cells: int = MAX_CELLS,
-                     executor: Executor | None = None) -> OnsetSearchResult:
+                     executor: Executor | None = None, max_writes: int = MAX_WRITES,
+                     max_samples: int = MAX_SAMPLES) -> OnsetSearchResult:
     """Bracket and bisect the Gamma at which the seeded mode's growth exponent turns positive.
 
     Writes and returns the content of ``out/onset.json``: the estimate,
@@ -105,7 +106,8 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, hi
     fixed = dict(fixed)
     search = OnsetSearch(low, high, tolerance, workers=workers, initial=initial)
     # The first round's plan checks every parameter before the folder is made.
-    plan_cases({"Gamma": [low, high]}, fixed, seed, max_cells=max_cells)
+    limits = {"max_cells": max_cells, "max_writes": max_writes, "max_samples": max_samples}
+    plan_cases({"Gamma": [low, high]}, fixed, seed, **limits)
     executor = executor or LocalExecutor()
     executor.check(check_integer("processes", processes, 1))
     out = jsonout.output_folder(check_case_path(out, "out"), "out")
@@ -114,8 +116,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, hi
     with campaign_lock(out):
         while not search.done:
             gammas = search.propose()
-            specs = plan_cases({"Gamma": gammas}, fixed, seed, max_cases=max_cases,
-                               max_cells=max_cells)
+            specs = plan_cases({"Gamma": gammas}, fixed, seed, max_cases=max_cases, **limits)
             # A queue takes the whole round at once (the first has ``initial`` points).
             summary = run_campaign(specs, out, measure_case,
                                    workers=None if executor.queued else workers,
@@ -123,7 +124,8 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, hi
                                    description={"onset_search": True, "fixed": fixed,
                                                 "seed": seed.as_dict()},
                                    remeasure=remeasure, max_cases=max_cases,
-                                   max_cells=max_cells)
+                                   max_cells=max_cells, max_writes=max_writes,
+                                   max_samples=max_samples)
             rows |= summary.rows
             if summary.interrupted:
                 interrupted = True

@@ -5,7 +5,9 @@ A :class:`CaseSpec` names a case and the caseParameters entries that it sets;
 checked as a whole against the template, and the plan is refused above
 :data:`MAX_CASES` cases or :data:`MAX_CELLS` cells in a case unless the
 caller raises those limits, before anything is allocated or written: a
-mistyped step or mesh must not fill the memory or the disk.
+mistyped step or mesh must not fill the memory or the disk.  So is a case
+that would write more than :data:`MAX_WRITES` times or step more than
+:data:`MAX_SAMPLES` times.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ from pyanalysis.foam.presets import preset_parameters
 __all__ = [
     "MAX_CASES",
     "MAX_CELLS",
+    "MAX_WRITES",
+    "MAX_SAMPLES",
     "CaseSpec",
     "parse_value",
     "parse_values",
@@ -48,6 +52,15 @@ MAX_CASES = 1000
 #: Cells of one case above which it is refused unless asked for: 2048 x 2048,
 #: about 5 GB for the solver at 1.25 kB a cell.
 MAX_CELLS = 2048 * 2048
+#: Writes (time folders) of one case above which it is refused unless asked
+#: for: ``writeEvery = 1e-4`` made 1190 folders in 0.12 periods (64 MB in 15 s,
+#: 2 GB projected).  A sweep's run length writes about eight.
+MAX_WRITES = 500
+#: Time steps of one case at the longest step (periods x samplesPerPeriod)
+#: above which it is refused unless asked for: each step writes a row of every
+#: probe table (``samplesPerPeriod = 1e6`` wrote 32 MB in 90 s).  The
+#: template's 60 periods at 100 a period are 6000.
+MAX_SAMPLES = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -227,17 +240,22 @@ def case_parameters(spec: CaseSpec) -> CaseParameters:
 
 
 def check_size(specs: Sequence[CaseSpec], max_cases: int = MAX_CASES,
-               max_cells: int = MAX_CELLS) -> list[CaseParameters]:
+               max_cells: int = MAX_CELLS, max_writes: int = MAX_WRITES,
+               max_samples: int = MAX_SAMPLES) -> list[CaseParameters]:
     """Every case's parameters, after checking the number of cases and their sizes.
 
     Raises
     ------
     ParameterError
         For a case out of range, more than ``max_cases`` cases, a case of more
-        than ``max_cells`` cells, or two cases of the same name.
+        than ``max_cells`` cells, of more than ``max_writes`` writes
+        (periods/writeEvery) or ``max_samples`` steps at the longest step
+        (periods x samplesPerPeriod), or two cases of the same name.
     """
     max_cases = check_integer("max_cases", max_cases, 1)
     max_cells = check_integer("max_cells", max_cells, 1)
+    max_writes = check_integer("max_writes", max_writes, 1)
+    max_samples = check_integer("max_samples", max_samples, 1)
     if len(specs) > max_cases:
         raise ParameterError("cases", len(specs), f"at most max_cases = {max_cases}",
                              "raise the limit on cases to run more")
@@ -249,12 +267,25 @@ def check_size(specs: Sequence[CaseSpec], max_cases: int = MAX_CASES,
             raise ParameterError("cells", p.cells, f"at most max_cells = {max_cells}",
                                  f"case {spec.name} would need about {p.cells * 1.25e-6:.3g} GB; "
                                  "raise the limit on cells to run it")
+        writes = p.periods / p.writeEvery
+        if writes > max_writes:
+            raise ParameterError("writes", f"{writes:.6g}", f"at most max_writes = {max_writes}",
+                                 f"case {spec.name} writes every {p.writeEvery:g} of "
+                                 f"{p.periods:g} periods; raise --max-writes to write more")
+        samples = p.periods * p.samplesPerPeriod
+        if samples > max_samples:
+            raise ParameterError("samples", f"{samples:.6g}",
+                                 f"at most max_samples = {max_samples}",
+                                 f"case {spec.name} steps {p.samplesPerPeriod:g} times a period "
+                                 f"for {p.periods:g} periods, each a row of every probe "
+                                 "table; raise --max-samples to run it")
     return params
 
 
 def plan_cases(varied: Mapping[str, Sequence[Any]], fixed: Mapping[str, Any] | None = None,
                seed: Seed | None = None, *, max_cases: int = MAX_CASES,
-               max_cells: int = MAX_CELLS) -> list[CaseSpec]:
+               max_cells: int = MAX_CELLS, max_writes: int = MAX_WRITES,
+               max_samples: int = MAX_SAMPLES) -> list[CaseSpec]:
     """Every combination of the varied parameters, each with the fixed ones.
 
     Parameters
@@ -265,7 +296,7 @@ def plan_cases(varied: Mapping[str, Sequence[Any]], fixed: Mapping[str, Any] | N
         Entries set in every case.
     seed : Seed, optional
         The perturbation of every case.
-    max_cases, max_cells : int
+    max_cases, max_cells, max_writes, max_samples : int
         Limits of the plan (see :func:`check_size`).
 
     Returns
@@ -298,5 +329,5 @@ def plan_cases(varied: Mapping[str, Sequence[Any]], fixed: Mapping[str, Any] | N
         specs.append(CaseSpec(case_name(point), point, fixed | point, seed))
     if len({s.name for s in specs}) != len(specs):
         raise ParameterError("values", list(varied.values()), "distinct values of each parameter")
-    check_size(specs, max_cases, max_cells)
+    check_size(specs, max_cases, max_cells, max_writes, max_samples)
     return specs

@@ -32,7 +32,7 @@ from tqdm import tqdm
 
 from pyanalysis.analysis.seeding import seed_values
 from pyanalysis.campaign.lock import campaign_lock
-from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, CaseSpec, check_size
+from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, MAX_SAMPLES, MAX_WRITES, CaseSpec, check_size
 from pyanalysis.campaign.results import (
     STATUSES,
     check_manifest,
@@ -143,7 +143,8 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
                  progress: bool = True, command: Sequence[str] | None = None,
                  description: Mapping[str, Any] | None = None, remeasure: bool = False,
                  measure_failed: Measure | None = None, max_cases: int = MAX_CASES,
-                 max_cells: int = MAX_CELLS) -> CampaignSummary:
+                 max_cells: int = MAX_CELLS, max_writes: int = MAX_WRITES,
+                 max_samples: int = MAX_SAMPLES) -> CampaignSummary:
     """Run the cases of a campaign, ``workers`` at a time, and record each outcome.
 
     Parameters
@@ -179,8 +180,9 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
         runs again from its last whole write instead.
     measure_failed : callable, optional
         Measures of a failed run's partial output, kept in its row.
-    max_cases, max_cells : int
-        Limits of the plan (:func:`pyanalysis.campaign.plan.check_size`).
+    max_cases, max_cells, max_writes, max_samples : int
+        Limits of the plan and of each case's output
+        (:func:`pyanalysis.campaign.plan.check_size`).
 
     Returns
     -------
@@ -212,7 +214,8 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     if workers is None:
         workers = max(1, len(specs)) if executor.queued else 1
     workers = check_integer("workers", workers, 1)
-    params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells)))
+    params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells,
+                                                                  max_writes, max_samples)))
     out = output_folder(check_case_path(out, "out"), "out").resolve()
     # After every check of the input: a bad request is named as such, built or not.
     require_solver()

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from pyanalysis.analysis.seeding import Seed
-from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, plan_cases
+from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, MAX_SAMPLES, MAX_WRITES, plan_cases
 from pyanalysis.campaign.run import CampaignSummary, run_campaign
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam.executors import Executor
@@ -85,7 +85,8 @@ def run_sweep(varied: Mapping[str, Sequence[Any]], out: str | Path,
               workers: int | None = None, processes: int = 1, executor: Executor | None = None,
               progress: bool = False, description: Mapping[str, Any] | None = None,
               remeasure: bool = False, max_cases: int = MAX_CASES,
-              max_cells: int = MAX_CELLS) -> CampaignSummary:
+              max_cells: int = MAX_CELLS, max_writes: int = MAX_WRITES,
+              max_samples: int = MAX_SAMPLES) -> CampaignSummary:
     """Run and measure one seeded case per point of a grid, resumably, in ``out``.
 
     Parameters
@@ -101,7 +102,7 @@ def run_sweep(varied: Mapping[str, Sequence[Any]], out: str | Path,
     seed : Seed or None
         The perturbation every case starts from (:class:`Seed`'s defaults),
         or None for the uniform state.
-    workers, processes, executor, progress, remeasure, max_cases, max_cells
+    workers, processes, executor, progress, remeasure, max_cases, max_cells, max_writes, max_samples
         As :func:`~pyanalysis.campaign.run.run_campaign`.
     description : mapping, optional
         What was asked for, stored in the table; by default the grid, the
@@ -128,9 +129,11 @@ def run_sweep(varied: Mapping[str, Sequence[Any]], out: str | Path,
     if "sideWalls" not in varied:
         varied["sideWalls"] = [fixed.pop("sideWalls", DEFAULT_SIDES)]
     check_sweep(fixed, varied["sideWalls"], seed, varied.get("box", ()))
-    specs = plan_cases(varied, fixed, seed, max_cases=max_cases, max_cells=max_cells)
+    specs = plan_cases(varied, fixed, seed, max_cases=max_cases, max_cells=max_cells,
+                       max_writes=max_writes, max_samples=max_samples)
     if description is None:
         description = {"varied": varied, "fixed": fixed, "seed": seed.as_dict() if seed else None}
     return run_campaign(specs, out, measure_case, workers=workers, processes=processes,
                         executor=executor, progress=progress, description=description,
-                        remeasure=remeasure, max_cases=max_cases, max_cells=max_cells)
+                        remeasure=remeasure, max_cases=max_cases, max_cells=max_cells,
+                        max_writes=max_writes, max_samples=max_samples)

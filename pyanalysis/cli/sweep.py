@@ -40,7 +40,7 @@ logger = logging.getLogger(__name__)
 def _common(parser: argparse.ArgumentParser) -> None:
     """Options shared by sweep and onset: what each case is."""
     from pyanalysis.analysis.seeding import SEED_FIELDS, SEED_SHAPES, Seed
-    from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS
+    from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, MAX_SAMPLES, MAX_WRITES
     from pyanalysis.campaign.sweep import DEFAULT_SIDES
 
     seed = Seed()
@@ -81,6 +81,12 @@ def _common(parser: argparse.ArgumentParser) -> None:
                         help=f"refuse a plan of more cases (default {MAX_CASES})")
     parser.add_argument("--max-cells", type=int, default=MAX_CELLS,
                         help=f"refuse a case of more cells (default {MAX_CELLS})")
+    parser.add_argument("--max-writes", type=int, default=MAX_WRITES,
+                        help="refuse a case of more writes, periods/writeEvery "
+                             f"(default {MAX_WRITES})")
+    parser.add_argument("--max-samples", type=int, default=MAX_SAMPLES,
+                        help="refuse a case of more steps at the longest step, periods x "
+                             f"samplesPerPeriod (default {MAX_SAMPLES})")
     parser.add_argument("--out", type=folder, required=True, help="the sweep folder")
     add_executor_options(parser)
 
@@ -194,7 +200,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                                      "seed": seed.as_dict() if seed else None,
                                      "preset": args.preset},
                         remeasure=args.remeasure, max_cases=args.max_cases,
-                        max_cells=args.max_cells)
+                        max_cells=args.max_cells, max_writes=args.max_writes,
+                        max_samples=args.max_samples)
     for name in summary.failed:
         print(f"failed: {name}: {summary.rows[name].get('reason')}")
     print(f"sweep {summary.line}")
@@ -225,7 +232,8 @@ def _cmd_onset(args: argparse.Namespace) -> int:
                                   processes=args.processes, initial=args.initial,
                                   progress=sys.stderr.isatty(), remeasure=args.remeasure,
                                   max_cases=args.max_cases, max_cells=args.max_cells,
-                                  executor=executor)
+                                  executor=executor, max_writes=args.max_writes,
+                                  max_samples=args.max_samples)
         print(f"{side}: {result['message']}")
         if result["character"]:
             print(f"{side}: {result['character']}")

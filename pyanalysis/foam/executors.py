@@ -24,7 +24,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
 
-from pyanalysis.errors import ParameterError
+from pyanalysis import jsonout
+from pyanalysis.errors import ParameterError, WriteFailed
 from pyanalysis.foam.environment import environ_with_foam
 
 __all__ = ["Execution", "Executor", "LocalExecutor", "PID_FILE"]
@@ -185,7 +186,13 @@ class LocalExecutor:
             process = subprocess.Popen(list(argv), cwd=case, env=environ_with_foam(),
                                        stdout=subprocess.DEVNULL, stderr=err,
                                        start_new_session=True)
-        (case / PID_FILE).write_text(f"{process.pid}\n")
+        try:
+            jsonout.write_text(case / PID_FILE, f"{process.pid}\n")
+        except WriteFailed:
+            # A run that no record names would outlive a killed driver
+            _stop_group(process.pid)
+            process.wait()
+            raise
         return _LocalExecution(process, case, started)
 
     def adopt(self, case: Path) -> None:
@@ -196,7 +203,12 @@ class LocalExecutor:
         pid_file = case / PID_FILE
         if not pid_file.is_file():
             return False
-        pid = int(pid_file.read_text().split()[0])
+        try:
+            pid = int(pid_file.read_text().split()[0])
+        except (ValueError, IndexError, UnicodeDecodeError) as exc:
+            # Garbage, or empty as a full disk leaves it: no run that it could name
+            jsonout.set_aside(pid_file, f"not a process id: {exc}")
+            return False
         # Still the Allrun started in this case (a reused pid has another cwd)?
         try:
             alive = Path(f"/proc/{pid}/cwd").resolve() == case.resolve()

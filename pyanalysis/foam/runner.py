@@ -148,7 +148,18 @@ def reached_last_write(case: str | Path) -> bool:
 def _attempts(case: Path) -> list[list[Any]]:
     """The case's starts as [start, end] times, end None while it runs."""
     path = case / _ATTEMPTS
-    return json.loads(path.read_text())["attempts"] if path.is_file() else []
+    if not path.is_file():
+        return []
+    try:
+        attempts = json.loads(path.read_text())["attempts"]
+        if not all(isinstance(a, list) and len(a) == 2 and isinstance(a[0], (int, float))
+                   and isinstance(a[1], (int, float, type(None))) for a in attempts):
+            raise TypeError("not a list of [start, end] times")
+    except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
+        # Only the wall time is lost; the run itself is in the case's files
+        jsonout.set_aside(path, repr(exc))
+        return []
+    return list(attempts)
 
 
 def allrun_wall_time(case: str | Path) -> float:

@@ -376,9 +376,10 @@ def _read_status(case: Path, job_id: str) -> tuple[int, float, float] | None:
     """Allrun's exit status, start and end, from the status file of job ``job_id``."""
     try:
         written_by, code, start, end = (case / STATUS_FILE).read_text().split()
+        status = (int(code), float(start), float(end))
     except (OSError, ValueError):
         return None
-    return (int(code), float(start), float(end)) if written_by == job_id else None
+    return status if written_by == job_id else None
 
 
 @dataclass
