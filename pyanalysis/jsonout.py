@@ -27,7 +27,7 @@ import numpy as np
 from pyanalysis.errors import ParameterError, WriteFailed
 
 __all__ = ["dumps", "write", "write_text", "write_bytes", "save_figure", "output_folder",
-           "set_aside"]
+           "set_aside", "unused_name"]
 
 logger = logging.getLogger(__name__)
 
@@ -117,6 +117,14 @@ def save_figure(fig: Any, path: str | Path, **kwargs: Any) -> Path:
     return path
 
 
+def unused_name(path: Path, word: str) -> Path:
+    """``<name>.<word>-<n>`` beside ``path``, with the first ``n`` not taken."""
+    n = 1
+    while (aside := path.with_name(f"{path.name}.{word}-{n}")).exists():
+        n += 1
+    return aside
+
+
 def set_aside(path: str | Path, why: str) -> Path:
     """Rename a file that cannot be read to ``<name>.unreadable-<n>`` beside it, and say so.
 
@@ -126,9 +134,7 @@ def set_aside(path: str | Path, why: str) -> Path:
         Where it went.
     """
     path = Path(path)
-    n = 1
-    while (aside := path.with_name(f"{path.name}.unreadable-{n}")).exists():
-        n += 1
+    aside = unused_name(path, "unreadable")
     os.replace(path, aside)
     logger.warning("%s cannot be read (%s): set aside as %s", path, why, aside.name)
     return aside

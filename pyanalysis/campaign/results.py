@@ -15,6 +15,7 @@ import csv
 import io
 import json
 import logging
+import shutil
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -31,6 +32,7 @@ __all__ = [
     "RESULTS_CSV",
     "STATUSES",
     "read_results",
+    "row_problem",
     "write_results",
     "manifest_path",
     "write_manifest",
@@ -51,8 +53,14 @@ def plain(obj: Any) -> Any:
     return json.loads(jsonout.dumps(obj))
 
 
-def read_results(out: str | Path) -> dict[str, Any]:
+def read_results(out: str | Path, keep_copy: bool = False) -> dict[str, Any]:
     """The results table of a campaign folder (empty if none yet).
+
+    A row that is not a settled case's (not an object, no status, done
+    without measures: a table edited by hand) is left out with a warning that
+    names it, so that its case runs again; ``keep_copy`` keeps the file as it
+    was beside it first (``results.json.unreadable-N``), for a caller that
+    will rewrite it.
 
     Raises
     ------
@@ -72,7 +80,30 @@ def read_results(out: str | Path) -> dict[str, Any]:
     if not isinstance(table, dict) or not isinstance(table.get("cases"), dict):
         raise ParameterError("results", str(path), "a results table with its 'cases'",
                              "delete it to rebuild it from the case folders")
+    bad = {name: why for name, row in table["cases"].items()
+           if (why := row_problem(row)) is not None}
+    if bad:
+        if keep_copy:
+            shutil.copy2(path, aside := jsonout.unused_name(path, "unreadable"))
+            logger.warning("%s: a copy as it was is kept as %s", path, aside.name)
+        for name, why in bad.items():
+            # Not settled, then: a rerun resumes the case from its files
+            logger.warning("%s: the row of case %s is not a result (%s): it is run again",
+                           path, name, why)
+            del table["cases"][name]
     return table
+
+
+def row_problem(row: Any) -> str | None:
+    """Why a results table's row is not one that a campaign wrote, or None if it is."""
+    if not isinstance(row, dict):
+        return f"a JSON {type(row).__name__}, not an object"
+    status = row.get("status")
+    if status not in STATUSES:
+        return f"status {status!r}, not one of {', '.join(STATUSES)}"
+    if status == "done" and not isinstance(row.get("measures"), dict):
+        return "done without its measures"
+    return None
 
 
 def write_results(out: Path, table: dict[str, Any]) -> None:

@@ -16,7 +16,9 @@ making it leaves nothing that a rerun would take for the case.
 
 from __future__ import annotations
 
+import json
 import logging
+import math
 import shutil
 import signal
 import sys
@@ -34,15 +36,17 @@ from pyanalysis.analysis.seeding import seed_values
 from pyanalysis.campaign.lock import campaign_lock
 from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, MAX_SAMPLES, MAX_WRITES, CaseSpec, check_size
 from pyanalysis.campaign.results import (
+    RESULTS,
     STATUSES,
     check_manifest,
     manifest_path,
+    plain,
     read_results,
     write_manifest,
     write_results,
 )
 from pyanalysis.errors import CaseFailed, Interrupted, ParameterError, check_integer
-from pyanalysis.foam.case import check_case_path, make_case
+from pyanalysis.foam.case import check_case_path, make_case, read_parameters
 from pyanalysis.foam.environment import require_solver
 from pyanalysis.foam.executors import Executor, LocalExecutor
 from pyanalysis.foam.fields import write_internal_field
@@ -51,7 +55,7 @@ from pyanalysis.foam.runner import allrun_wall_time, reached_last_write, run_cas
 from pyanalysis.jsonout import output_folder
 
 __all__ = ["Measure", "NOT_MEASURABLE", "CampaignSummary", "prepare_case", "run_campaign",
-           "cancel_campaign"]
+           "check_same_campaign", "cancel_campaign"]
 
 logger = logging.getLogger(__name__)
 
@@ -123,6 +127,68 @@ def prepare_case(out: Path, spec: CaseSpec, params: CaseParameters,
     write_manifest(out, spec, params, command)
     making.rename(case)
     return case
+
+
+#: What a campaign's description says about its cases besides what it varies:
+#: two campaigns in one folder must agree on these.
+_IDENTITY = ("fixed", "seed", "onset_search", "study", "extremes")
+
+
+def check_same_campaign(out: Path, table: Mapping[str, Any],
+                        description: Mapping[str, Any]) -> None:
+    """Refuse a campaign in a folder whose table records another: other fixed settings or seed.
+
+    A sweep may add values to a sweep of the same settings (its cases are
+    other cases); a sweep at another mesh, or a sweep into an onset search's
+    folder, would be merged into one table and reported as one campaign.
+
+    Raises
+    ------
+    ParameterError
+        Naming the first setting that differs.
+    """
+    old = table.get("campaign")
+    if not isinstance(old, dict) or not table.get("cases"):
+        return
+    new = plain(dict(description))
+    for key in _IDENTITY:
+        mine, theirs = new.get(key), old.get(key)
+        if mine == theirs:
+            continue
+        if isinstance(mine, dict) and isinstance(theirs, dict):
+            entry = next(k for k in sorted(set(mine) | set(theirs))
+                         if mine.get(k) != theirs.get(k))
+            what = f"{key} {entry} = {mine.get(entry)!r}, the table's {theirs.get(entry)!r}"
+        else:
+            what = f"{key} = {mine!r}, the table's {theirs!r}"
+        raise ParameterError("out", str(out), "a new folder, or one of the same campaign",
+                             f"{out / RESULTS} records another campaign ({what}); "
+                             "use another --out")
+
+
+def _changed_by_hand(out: Path, spec: CaseSpec) -> str | None:
+    """Why a made case's caseParameters are not its manifest's (an entry edited in range), or None.
+
+    An edit out of range is left to the runner, which refuses it naming the entry.
+    """
+    case = out / spec.name
+    if not (case / "caseParameters").is_file():
+        return None
+    try:
+        now = plain(read_parameters(case).entries())
+        made = json.loads(manifest_path(out, spec.name).read_text())["parameters"]
+    except (ParameterError, OSError, ValueError, KeyError, TypeError):
+        return None  # the runner and check_manifest name what is wrong then
+    for name, planned in made.items():
+        value = now.get(name)
+        same = (math.isclose(value, planned, rel_tol=1e-9, abs_tol=1e-300)
+                if isinstance(value, (int, float)) and isinstance(planned, (int, float))
+                and not isinstance(value, bool) else value == planned)
+        if not same:
+            return (f"{case / 'caseParameters'} sets {name} = {value!r} where its manifest "
+                    f"has {planned!r}: changed by hand since it was made; remove the case "
+                    "to run it again")
+    return None
 
 
 def _measured(case: Path, spec: CaseSpec, measure: Measure) -> dict[str, Any]:
@@ -236,7 +302,7 @@ class _Campaign:
         self.measure, self.measure_failed = measure, measure_failed
         self.workers, self.processes, self.executor = workers, processes, executor
         (self.timeout, self.cpu_limit), self.command = limits, command
-        self.table = read_results(out)
+        self.table = read_results(out, keep_copy=True)
         self.summary = CampaignSummary()
         self.stop = threading.Event()
         self.reached: dict[str, float] = {}
@@ -245,6 +311,7 @@ class _Campaign:
                 remeasure: bool) -> list[tuple[CaseSpec, Path]]:
         """Skip or remeasure the settled cases; make the others; return those to run."""
         if description is not None:
+            check_same_campaign(self.out, self.table, description)
             self.table["campaign"] = dict(description) | {"command": self.command}
         todo = []
         for spec in self.specs:
@@ -255,7 +322,14 @@ class _Campaign:
             settled = bool(row) and row.get("status") in STATUSES
             again = remeasure and settled and (row["status"] == "done"
                                                or row.get("failure") == NOT_MEASURABLE)
-            if again and reached_last_write(case):
+            changed = (not settled or again) and _changed_by_hand(self.out, spec)
+            if changed:
+                # Its files are another case's now: neither measured nor run as this one
+                self.table["cases"][spec.name] = {
+                    "point": spec.point, "case": str(case), "status": "failed",
+                    "failure": "parameters", "reason": changed}
+                self.summary.failed.append(spec.name)
+            elif again and reached_last_write(case):
                 kept = {k: v for k, v in row.items() if k not in _OUTCOME}
                 self.table["cases"][spec.name] = row = kept | _measured(case, spec, self.measure)
                 (self.summary.skipped if row["status"] == "done" else self.summary.failed

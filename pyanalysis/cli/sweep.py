@@ -174,12 +174,16 @@ def _sides(args: argparse.Namespace, fixed: dict[str, Any]) -> list[Any]:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from pyanalysis.campaign.onset import ONSET_FILE
     from pyanalysis.campaign.plan import parse_values
     from pyanalysis.campaign.sweep import run_sweep
 
     executor = executor_from(args)
     if args.cancel:
         return cancel_folders([args.out], executor)
+    if any(Path(args.out).glob(f"*/{ONSET_FILE}")):
+        raise ParameterError("--out", str(args.out), "a sweep folder",
+                             "it holds onset searches; use another --out")
     fixed = _settings(args)
     varied: dict[str, list[Any]] = {}
     if args.gamma is not None:
@@ -211,9 +215,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_onset(args: argparse.Namespace) -> int:
-    from pyanalysis.campaign.onset import run_onset_search
+    from pyanalysis.campaign.lock import campaign_lock
     from pyanalysis.campaign.plan import parse_range
+    from pyanalysis.campaign.results import RESULTS
     from pyanalysis.campaign.sweep import check_onset_search
+    from pyanalysis.jsonout import output_folder
 
     executor = executor_from(args)
     fixed = _settings(args)
@@ -224,7 +230,20 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     seed = _seed(args)
     # Every side's search is refused before the first one runs.
     check_onset_search(fixed, sides, seed)
+    if (Path(args.out) / RESULTS).is_file():
+        # Its searches go to --out/<side>: the sweep's table would not see them
+        raise ParameterError("--out", str(args.out), "a folder of onset searches",
+                             f"it holds a sweep ({RESULTS}); use another --out")
     workers = 1 if args.workers is None else args.workers
+    with campaign_lock(output_folder(args.out, "--out")):
+        return _onsets(args, fixed, sides, seed, low, high, workers, executor)
+
+
+def _onsets(args: argparse.Namespace, fixed: dict[str, Any], sides: list[Any],
+            seed: Seed | None, low: float, high: float, workers: int, executor: Any) -> int:
+    """Each side's onset search in turn, in ``--out/<side>``; the exit status."""
+    from pyanalysis.campaign.onset import run_onset_search
+
     status = 0
     for side in sides:
         result = run_onset_search(fixed | {"sideWalls": side}, seed, low, high, args.tol,
@@ -245,10 +264,21 @@ def _cmd_onset(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    from pyanalysis.errors import check_integer
+    from pyanalysis.jsonout import output_folder
     from pyanalysis.reports.sweep import write_report
 
     if not args.rundir.is_dir():
         raise ParameterError("RUNDIR", str(args.rundir), "an existing sweep folder")
+    # Before the work: a report that cannot be written, or a bad animation, was
+    # found only at the end (33 s), or only warned about
+    output_folder(args.rundir, "RUNDIR")
+    check_integer("frames", args.frames, 1)
+    if args.animate:
+        chosen = args.rundir / args.animate
+        if not (chosen / "caseParameters").is_file():
+            raise ParameterError("--animate", args.animate,
+                                 f"a case folder under {args.rundir}, or '' for none")
     path = write_report(args.rundir, animate=args.animate, frames=args.frames)
     print(f"wrote {path}")
     return 0
