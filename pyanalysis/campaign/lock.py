@@ -1,8 +1,11 @@
-"""One campaign at a time in a folder: an advisory lock on ``.campaign.lock``.
+"""One campaign at a time in a folder: an advisory lock on the folder itself.
 
 Two drivers in one folder would stop each other's solvers and record each
-other's cases as failed.  The lock is the kernel's (``flock``), so it goes
-with the process that holds it however that ends, kill -9 included; within
+other's cases as failed.  The lock is the kernel's (``flock``) on the
+folder, so it goes with the process that holds it however that ends, kill
+-9 included, and deleting a file by hand does not undo it (a lock on
+``.campaign.lock`` did: a second sweep then stopped the first's solvers);
+``.campaign.lock`` records the holder's process id, for the message.  Within
 one process it may be taken again (an onset search runs its rounds in the
 folder that it holds).
 """
@@ -17,6 +20,7 @@ import threading
 from collections.abc import Iterator
 from pathlib import Path
 
+from pyanalysis import jsonout
 from pyanalysis.errors import FolderBusy
 
 __all__ = ["LOCK_FILE", "campaign_lock"]
@@ -43,15 +47,21 @@ def campaign_lock(out: Path) -> Iterator[None]:
         if key in _held:
             _held[key][1] += 1
         else:
-            fd = os.open(key / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
+            fd = os.open(key, os.O_RDONLY | os.O_DIRECTORY)
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
                 os.close(fd)
-                raise FolderBusy(str(out), holder) from None
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+                try:
+                    holder = (key / LOCK_FILE).read_text(errors="replace").strip()
+                except OSError:
+                    holder = ""
+                raise FolderBusy(str(out), holder or "another process") from None
+            try:
+                jsonout.write_text(key / LOCK_FILE, f"{os.getpid()}\n")
+            except BaseException:
+                os.close(fd)
+                raise
             _held[key] = [fd, 1]
     try:
         yield

@@ -109,12 +109,24 @@ def _stop_group(pid: int, timeout: float = 10.0) -> None:
         except ProcessLookupError:
             return
         deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            try:
-                os.killpg(pid, 0)
-            except ProcessLookupError:
-                return
-            time.sleep(0.1)
+        # Ended once only zombies are left: an unreaped Allrun (our own child,
+        # reaped by the caller) kept killpg(pid, 0) true for the full 10 s
+        while time.monotonic() < deadline and _group_alive(pid):
+            time.sleep(0.05)
+        if not _group_alive(pid):
+            return
+
+
+def _group_alive(group: int) -> bool:
+    """Whether a process of the group runs (is not a zombie)."""
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # ended while being read
+        if int(fields[2]) == group and fields[0] != "Z":
+            return True
+    return False
 
 
 class _LocalExecution:

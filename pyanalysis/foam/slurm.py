@@ -67,6 +67,10 @@ logger = logging.getLogger(__name__)
 
 JOB_SCRIPT = ".allrun.sbatch"
 JOB_FILE = ".allrun.job"
+# Words of sbatch's refusals that mean no working Slurm here, not bad options
+# ("Requested node configuration is not available" is the options' fault)
+_NOT_CONFIGURED = ("slurm.conf", "unable to contact slurm controller", "munge",
+                   "authentication")
 STATUS_FILE = ".allrun.status"
 #: The site's settings, read when present and no other file is named.
 SITE_FILE = PROJECT_DIR / "etc" / "slurm.toml"
@@ -139,6 +143,13 @@ class SlurmSettings:
             if value is not None and (not isinstance(value, str) or not value.strip()
                                       or any(c.isspace() for c in value)):
                 raise ParameterError(name, value, "one word, as sbatch takes it")
+        for name in ("partition", "time", "sbatch_args", "srun_args"):
+            value = getattr(self, name)
+            for text in (value,) if isinstance(value, str) else value or ():
+                if isinstance(text, str) and any(ord(c) < 32 or ord(c) == 127 for c in text):
+                    # A newline would add a line to the job script: an #SBATCH the checks forbid
+                    raise ParameterError(name, text, "text without control characters",
+                                         "each option is one line of the job script")
         for arg in self.sbatch_args:
             if not isinstance(arg, str) or not arg.startswith("-"):
                 raise ParameterError("sbatch_args", arg, "sbatch options, e.g. --account=NAME")
@@ -512,8 +523,12 @@ class SlurmExecutor:
         options = _job_options(processes, self.settings)
         result = _run(["sbatch", "--test-only"], stdin=_header(options) + "true\n")
         if result.returncode != 0:
+            message = _message(result)
+            if any(word in message.lower() for word in _NOT_CONFIGURED):
+                # Not the options' fault: no Slurm that works on this machine
+                raise ExecutionFailed(f"Slurm does not work on this machine: {message}")
             raise ParameterError("sbatch options", " ".join(options),
-                                 "options that sbatch accepts here", _message(result))
+                                 "options that sbatch accepts here", message)
         self._checked.add(processes)
 
     def _alive_in(self, case: Path, refresh: bool = False) -> list[str]:

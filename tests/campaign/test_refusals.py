@@ -343,3 +343,62 @@ def test_parse_values_keeps_its_limit_exact_and_refuses_empty_items() -> None:
         parse_values("Gamma", "1,,2")
     with pytest.raises(ParameterError, match="no empty item"):
         parse_values("Gamma", "1,2,")
+
+
+def test_a_lock_survives_its_file_deleted_by_hand(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """Before: deleting .campaign.lock let a second sweep stop the first's solvers."""
+    holder = subprocess.Popen([sys.executable, "-c",
+                               "import sys, time; from pyanalysis.campaign.lock import "
+                               "campaign_lock\nwith campaign_lock(sys.argv[1]):\n"
+                               "    print('held', flush=True); time.sleep(60)", str(tmp_path)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout is not None and holder.stdout.readline() == "held\n"
+        (tmp_path / ".campaign.lock").unlink()
+        refused(SWEEP + ["--out", str(tmp_path)], capsys, "is in use")
+        refused(["sweep", "--cancel", "--out", str(tmp_path)], capsys, "is in use")
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+@pytest.mark.parametrize(("option", "value", "named"), [
+    ("--set", "writeEvery=1e-4", "max_writes = 500"),         # before: 64 MB in 15 s
+    ("--set", "samplesPerPeriod=1e6", "max_samples = 1000000"),  # before: 32 MB in 90 s
+])
+def test_a_case_that_would_write_without_bound_is_refused(tmp_path: Path, option: str,
+                                                          value: str, named: str,
+                                                          capsys: pytest.CaptureFixture[str]
+                                                          ) -> None:
+    refused(SWEEP + [option, value, "--out", str(tmp_path / "o")], capsys, named, "raise --max-")
+    refused(["onset", "--mesh", "8x8", "--periods", "2", option, value, "--out",
+             str(tmp_path / "o")], capsys, named)
+    assert not (tmp_path / "o").exists()
+    # Raised on purpose, the plan is made
+    assert plan_cases({"Gamma": [1.0]}, {"writeEvery": 1e-4, "periods": 2}, max_writes=20000)
+
+
+def test_a_results_row_that_is_not_a_result_is_run_again_not_skipped(tmp_path: Path,
+                                                                     caplog: pytest.LogCaptureFixture
+                                                                     ) -> None:
+    """Before: {"status": "done"} without measures skipped a cut-off case; a list raised
+    AttributeError; report then failed with KeyError: 'measures'."""
+    write(tmp_path / "results.json", {"cases": {"a": {"status": "done"}, "b": [1, 2],
+                                                "c": {"status": "done", "measures": {"A": 1}}}})
+    assert list(read_results(tmp_path)["cases"]) == ["c"]
+    assert "case a is not a result (done without its measures)" in caplog.text
+    assert "case b is not a result (a JSON list" in caplog.text
+    table = read_results(tmp_path, keep_copy=True)
+    assert list(table["cases"]) == ["c"]
+    assert "'b': [" in (tmp_path / "results.json.unreadable-1").read_text().replace('"', "'")
+
+
+def test_report_checks_its_options_and_folder_before_the_work(
+        tmp_path: Path, small_disk: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Before: --animate bogus and --frames 0 warned and exited 0; a read-only RUNDIR
+    failed after 33 s of work."""
+    refused(["report", str(tmp_path), "--frames", "0"], capsys, "frames")
+    refused(["report", str(tmp_path), "--animate", "bogus"], capsys, "--animate", "bogus")
+    subprocess.run(["mount", "-o", "remount,ro", str(small_disk)], check=True)
+    refused(["report", str(small_disk)], capsys, "RUNDIR", "Read-only file system")

@@ -88,15 +88,14 @@ def test_a_second_map_in_a_held_folder_is_refused(tmp_path: Path, fake_columns: 
                                                   capsys: pytest.CaptureFixture[str]) -> None:
     """Before: no lock; the first lost its H = 5 column, the second crashed (ValueError)."""
     holder = subprocess.Popen([sys.executable, "-c",
-                               "import fcntl, os, sys, time; "
-                               "fd = os.open(sys.argv[1], os.O_RDWR | os.O_CREAT); "
-                               "fcntl.flock(fd, fcntl.LOCK_EX); os.write(fd, b'4242\\n'); "
-                               "print('held', flush=True); time.sleep(60)",
-                               str(tmp_path / ".campaign.lock")], stdout=subprocess.PIPE, text=True)
+                               "import sys, time; from pyanalysis.campaign.lock import "
+                               "campaign_lock\nwith campaign_lock(sys.argv[1]):\n"
+                               "    print('held', flush=True); time.sleep(60)",
+                               str(tmp_path)], stdout=subprocess.PIPE, text=True, cwd=PROJECT_DIR)
     try:
         assert holder.stdout is not None and holder.stdout.readline() == "held\n"
         refused([*MAP, "--values", "5", "--gamma", "1.2", "--out", str(tmp_path)], capsys,
-                "is in use", "4242")
+                "is in use", f"process {holder.pid}")
     finally:
         holder.kill()
         holder.wait()

@@ -115,3 +115,37 @@ def test_the_job_script_asks_for_the_cases_tasks_and_lets_the_site_decide_the_re
     assert options[:4] == ["--job-name=sweep/Gamma1.2", f"--chdir={case}", "--output=/dev/null",
                            f"--error={case / 'err'}"]
     assert options[4:] == ["--ntasks=4", "--no-requeue", "--partition=compute", "--exclusive"]
+
+
+@pytest.mark.parametrize(("given", "named"), [
+    # Before: the newline added "#SBATCH --requeue", the option the checks forbid
+    ({"sbatch_args": ["--account=x\n#SBATCH --requeue"]}, "sbatch_args"),
+    ({"sbatch_args": ["--comment=a\rb"]}, "sbatch_args"),
+    ({"partition": "debug\x1b"}, "partition"),
+    ({"time": "1:00\x00"}, "time"),
+])
+def test_control_characters_are_refused(given: dict[str, object], named: str) -> None:
+    with pytest.raises(ParameterError, match="without control characters") as error:
+        site_settings(None, **given)  # type: ignore[arg-type]
+    assert named in str(error.value)
+
+
+def test_a_slurm_without_its_configuration_is_not_an_option_out_of_range(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Before: 'sbatch options = ... is out of range' for a machine whose Slurm has no slurm.conf."""
+    from pyanalysis.errors import ExecutionFailed
+    from pyanalysis.foam import slurm
+
+    refusal = ('sbatch: error: s_p_parse_file: unable to read "/etc/slurm/slurm.conf": '
+               "No such file or directory")
+    monkeypatch.setattr(slurm.shutil, "which", lambda command: f"/usr/bin/{command}")
+    monkeypatch.setattr(slurm, "_run", lambda argv, stdin=None: subprocess.CompletedProcess(
+        argv, 1, "", refusal))
+    with pytest.raises(ExecutionFailed) as error:
+        slurm.SlurmExecutor(SlurmSettings()).check(1)
+    assert "out of range" not in str(error.value) and "slurm.conf" in str(error.value)
+    # An option that sbatch refuses is still the option's fault
+    monkeypatch.setattr(slurm, "_run", lambda argv, stdin=None: subprocess.CompletedProcess(
+        argv, 1, "", "sbatch: error: Requested node configuration is not available"))
+    with pytest.raises(ParameterError, match="sbatch options"):
+        slurm.SlurmExecutor(SlurmSettings()).check(1)
