@@ -35,25 +35,36 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 
 
 @pytest.fixture
-def small_disk(tmp_path: Path) -> Iterator[Path]:
-    """A folder on a 1 MB tmpfs of its own (mounted as root; skipped otherwise), to fill
-    or make read-only; unmounted afterwards."""
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(disk)],
-                      capture_output=True).returncode:
-        pytest.skip("cannot mount a tmpfs here (needs root)")
-    try:
-        yield disk
-    finally:
+def tmpfs(tmp_path: Path) -> Iterator[Callable[[str], Path]]:
+    """``tmpfs(size)`` mounts a tmpfs of ``size`` (``"1m"``) under ``tmp_path`` (as root;
+    skipped otherwise), to fill or make read-only; unmounted afterwards."""
+    mounted: list[Path] = []
+
+    def mount(size: str) -> Path:
+        disk = tmp_path / f"disk{len(mounted)}"
+        disk.mkdir()
+        if subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(disk)],
+                          capture_output=True).returncode:
+            pytest.skip("cannot mount a tmpfs here (needs root)")
+        mounted.append(disk)
+        return disk
+
+    yield mount
+    for disk in mounted:
         subprocess.run(["umount", "-l", str(disk)], check=False)
 
 
 @pytest.fixture
-def full_disk(small_disk: Path) -> Iterator[Callable[[], Path]]:
-    """``fill()`` fills :func:`small_disk` to the last byte and returns the filler, to delete."""
-    def fill() -> Path:
-        filler = small_disk / "filler"
+def small_disk(tmpfs: Callable[[str], Path]) -> Path:
+    """A folder on a 1 MB tmpfs of its own (:func:`tmpfs`)."""
+    return tmpfs("1m")
+
+
+@pytest.fixture
+def full_disk(small_disk: Path) -> Iterator[Callable[..., Path]]:
+    """``fill(disk=small_disk)`` fills a disk to the last byte and returns the filler, to delete."""
+    def fill(disk: Path = small_disk) -> Path:
+        filler = disk / "filler"
         with filler.open("wb") as f:
             try:
                 f.write(b"x" * (2 << 20))

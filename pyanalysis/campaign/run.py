@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import os
 import shutil
 import signal
 import sys
@@ -45,7 +46,7 @@ from pyanalysis.campaign.results import (
     write_manifest,
     write_results,
 )
-from pyanalysis.errors import CaseFailed, Interrupted, ParameterError, check_integer
+from pyanalysis.errors import CaseFailed, Interrupted, ParameterError, WriteFailed, check_integer
 from pyanalysis.foam.case import check_case_path, make_case, read_parameters
 from pyanalysis.foam.environment import require_solver
 from pyanalysis.foam.executors import Executor, LocalExecutor
@@ -118,6 +119,19 @@ def prepare_case(out: Path, spec: CaseSpec, params: CaseParameters,
     making = out / f"{_MAKING}{spec.name}"
     if making.exists():
         shutil.rmtree(making)
+    try:
+        _make(making, spec, params, out, command)
+    except OSError as exc:
+        # A full disk: the half-made case goes, what was made before stays
+        shutil.rmtree(making, ignore_errors=True)
+        raise WriteFailed.from_os_error(making, exc) from None
+    making.rename(case)
+    return case
+
+
+def _make(making: Path, spec: CaseSpec, params: CaseParameters, out: Path,
+          command: Sequence[str]) -> None:
+    """Make the case of ``spec`` in ``making``, seed it, and write its manifest."""
     make_case(making, **spec.params)
     if spec.seed is not None:
         values = seed_values(spec.seed, params.nx, params.nz, params.width, params.height,
@@ -125,8 +139,6 @@ def prepare_case(out: Path, spec: CaseSpec, params: CaseParameters,
         write_internal_field(making, spec.seed.field, values)
         logger.info("seeded %s: %s", spec.name, spec.seed)
     write_manifest(out, spec, params, command)
-    making.rename(case)
-    return case
 
 
 #: What a campaign's description says about its cases besides what it varies:
@@ -189,6 +201,20 @@ def _changed_by_hand(out: Path, spec: CaseSpec) -> str | None:
                     f"has {planned!r}: changed by hand since it was made; remove the case "
                     "to run it again")
     return None
+
+
+#: Free bytes below which a folder's disk counts as full: a run that failed
+#: there failed for want of space (a write of the smallest case takes more).
+_FULL = 1 << 20
+
+
+def _disk_full(folder: Path) -> bool:
+    """Whether the disk of ``folder`` has less than :data:`_FULL` bytes left for this user."""
+    try:
+        stat = os.statvfs(folder)
+    except OSError:
+        return False
+    return stat.f_bavail * stat.f_frsize < _FULL
 
 
 def _measured(case: Path, spec: CaseSpec, measure: Measure) -> dict[str, Any]:
@@ -351,6 +377,9 @@ class _Campaign:
             run_case(case, self.processes, resume=True, timeout=self.timeout,
                      cpu_limit=self.cpu_limit, executor=self.executor, progress=report, stop=self.stop)
         except CaseFailed as exc:
+            if _disk_full(case):
+                # Not the case's failure: unrecorded, it continues on a rerun with space
+                raise WriteFailed(str(case), f"No space left on device ({exc.reason})") from None
             row |= {"status": "failed", "failure": exc.kind, "reason": exc.reason,
                     "log": str(exc.log) if exc.log else None}
         except ParameterError as exc:

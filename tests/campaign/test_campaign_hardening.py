@@ -16,6 +16,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -192,3 +193,97 @@ def test_a_case_changed_by_hand_fails_alone_with_its_entry_named(tmp_path: Path)
     summary = run_campaign(specs, tmp_path, measure_case, progress=False)
     assert summary.failed == [specs[0].name] and summary.done == [specs[1].name]
     assert "R = 0" in summary.rows[specs[0].name]["reason"]
+
+
+# --- Issue 20 ------------------------------------------------------------------------
+
+@pytest.mark.parametrize(("name", "content"), [
+    (".allrun.pid", ""),                      # what a full disk leaves
+    (".allrun.pid", "garbage\n"),
+    (".allrun.json", '{"attempts": [[1, '),
+    (".allrun.json", '["not", "attempts"]'),
+])
+def test_unreadable_run_state_is_set_aside_and_the_case_continues(
+        tmp_path: Path, name: str, content: str) -> None:
+    """Before: ValueError, IndexError or JSONDecodeError on every rerun, and nothing removed it."""
+    specs = plan_cases({"Gamma": [1.0]}, TINY | {"periods": 2})
+    case = prepare_case(tmp_path, specs[0], case_parameters(specs[0]), ["test"])
+    (case / name).write_text(content)
+    summary = run_campaign(specs, tmp_path, measure_case, progress=False)
+    assert summary.done == [specs[0].name]
+    assert (case / f"{name}.unreadable-1").read_text() == content
+    assert not (case / ".allrun.pid").exists()
+
+
+def test_a_finished_case_edited_in_range_is_not_remeasured_as_another(tmp_path: Path) -> None:
+    """Before: Gamma 1.2 -> 1.9 by hand in a finished case's caseParameters was
+    remeasured and reported as Gamma 1.9."""
+    specs = plan_cases({"Gamma": [1.2, 1.3]}, TINY | {"periods": 2})
+    run_campaign(specs, tmp_path, measure_case, progress=False)
+    path = tmp_path / specs[0].name / "caseParameters"
+    path.write_text(re.sub(r"^Gamma\s+[^;]*;", "Gamma 1.9;", path.read_text(), flags=re.M))
+    summary = run_campaign(specs, tmp_path, measure_case, progress=False, remeasure=True)
+    assert summary.failed == [specs[0].name] and summary.skipped == [specs[1].name]
+    reason = summary.rows[specs[0].name]["reason"]
+    assert "Gamma = 1.9" in reason and "1.2" in reason and "changed by hand" in reason
+    assert "measures" not in read_results(tmp_path)["cases"][specs[0].name]
+
+
+def test_another_campaign_in_a_sweeps_folder_is_refused(tmp_path: Path) -> None:
+    """Before: a sweep at 8x8, one at 16x16 and an onset in one folder were merged into
+    one results.json, and 'report' fitted A^2 across both meshes."""
+    out = str(tmp_path / "s")
+    first = sweep("sweep", "--gamma", "1.0", "--mesh", "8x8", "--periods", "2", "--out", out)
+    assert first.returncode == 0, first.stderr
+    table = (tmp_path / "s" / "results.json").read_text()
+    for other in (["sweep", "--gamma", "1.1", "--mesh", "16x16", "--periods", "2"],
+                  ["sweep", "--gamma", "1.1", "--mesh", "8x8", "--periods", "2", "--no-seed"],
+                  ["onset", "--mesh", "8x8", "--periods", "2"]):
+        refused = sweep(*other, "--out", out)
+        assert refused.returncode == 2, refused.stderr
+        assert refused.stderr.count("\n") == 1 and "use another --out" in refused.stderr
+    assert (tmp_path / "s" / "results.json").read_text() == table
+    # More values of the same sweep are the same campaign
+    more = sweep("sweep", "--gamma", "1.1", "--mesh", "8x8", "--periods", "2", "--out", out)
+    assert more.returncode == 0 and len(read_results(tmp_path / "s")["cases"]) == 2
+
+
+def test_a_full_disk_stops_the_sweep_with_its_name_and_a_rerun_continues(
+        tmpfs: Callable[[str], Path], full_disk: Callable[..., Path]) -> None:
+    """Before: a 72-line OSError after Popen, and the case recorded as failed for good."""
+    disk = tmpfs("3m")
+    out = disk / "s"
+    args = ["sweep", "--gamma", "1.0,1.1", "--mesh", "8x8", "--periods", "2", "--out", str(out)]
+    assert sweep(*args[:2], "1.0", *args[3:]).returncode == 0
+    filler = full_disk(disk)
+    stopped = sweep(*args)
+    assert stopped.returncode == 1, stopped.stderr
+    assert "Traceback" not in stopped.stderr
+    assert "No space left on device" in stopped.stderr.splitlines()[-1]
+    assert [r["status"] for r in read_results(out)["cases"].values()] == ["done"]
+    filler.unlink()
+    again = sweep(*args)
+    assert again.returncode == 0, again.stderr
+    assert [r["status"] for r in read_results(out)["cases"].values()] == ["done", "done"]
+    assert not [p for p in out.rglob("*") if p.is_file() and p.stat().st_size == 0
+                and p.name not in (".allrun.stderr",) and "log." not in p.name
+                and p.parent.name != "uniform"]
+
+
+def test_sigterm_stops_a_sweep_and_its_solver_at_once(tmp_path: Path) -> None:
+    """Before: the solver ran on for 10 s after the driver's SIGTERM."""
+    out = tmp_path / "s"
+    driver = subprocess.Popen([sys.executable, "-m", "pyanalysis", "sweep", "--gamma", "1.0",
+                               "--mesh", "16x16", "--periods", "30", "--out", str(out)],
+                              cwd=PROJECT_DIR, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True)
+    log = out / "Gamma1_sideWallsnoSlip" / SOLVER_LOG
+    deadline = time.monotonic() + 60
+    while not (log.is_file() and "Time = " in log.read_text()):
+        assert time.monotonic() < deadline and driver.poll() is None
+        time.sleep(0.05)
+    started = time.monotonic()
+    driver.send_signal(signal.SIGTERM)
+    driver.communicate(timeout=60)
+    assert driver.returncode == 130
+    assert time.monotonic() - started < 5
