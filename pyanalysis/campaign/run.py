@@ -143,7 +143,10 @@ def _make(making: Path, spec: CaseSpec, params: CaseParameters, out: Path,
 
 #: What a campaign's description says about its cases besides what it varies:
 #: two campaigns in one folder must agree on these.
-_IDENTITY = ("fixed", "seed", "onset_search", "study", "extremes")
+_IDENTITY = ("fixed", "seed")
+#: The kinds of campaign besides a sweep (by the key of their description):
+#: another kind's cases are measured and reported otherwise.
+_KINDS = ("onset_search", "study", "extremes")
 
 
 def check_same_campaign(out: Path, table: Mapping[str, Any],
@@ -163,6 +166,11 @@ def check_same_campaign(out: Path, table: Mapping[str, Any],
     if not isinstance(old, dict) or not table.get("cases"):
         return
     new = plain(dict(description))
+    kinds = [next((k for k in _KINDS if d.get(k)), "sweep") for d in (new, old)]
+    if kinds[0] != kinds[1]:
+        raise ParameterError("out", str(out), "a new folder, or one of the same campaign",
+                             f"{out / RESULTS} records a campaign of another kind ({kinds[1]}, "
+                             f"not {kinds[0]}); use another --out")
     for key in _IDENTITY:
         mine, theirs = new.get(key), old.get(key)
         if mine == theirs:

@@ -22,6 +22,7 @@ this module translates arguments.  Provides :func:`add_parser`, the hook of
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import sys
 from pathlib import Path
@@ -235,7 +236,11 @@ def _cmd_onset(args: argparse.Namespace) -> int:
         raise ParameterError("--out", str(args.out), "a folder of onset searches",
                              f"it holds a sweep ({RESULTS}); use another --out")
     workers = 1 if args.workers is None else args.workers
-    with campaign_lock(output_folder(args.out, "--out")):
+    # A sweep running in --out holds it: not made here, so that a refusal
+    # of the search's plan leaves nothing behind
+    held = (campaign_lock(output_folder(args.out, "--out")) if Path(args.out).is_dir()
+            else contextlib.nullcontext())
+    with held:
         return _onsets(args, fixed, sides, seed, low, high, workers, executor)
 
 

@@ -376,7 +376,8 @@ def test_a_case_that_would_write_without_bound_is_refused(tmp_path: Path, option
              str(tmp_path / "o")], capsys, named)
     assert not (tmp_path / "o").exists()
     # Raised on purpose, the plan is made
-    assert plan_cases({"Gamma": [1.0]}, {"writeEvery": 1e-4, "periods": 2}, max_writes=20000)
+    assert plan_cases({"Gamma": [1.0]}, {"writeEvery": 1e-4, "periods": 2, "averageFrom": 1},
+                      max_writes=20000)
 
 
 def test_a_results_row_that_is_not_a_result_is_run_again_not_skipped(tmp_path: Path,
@@ -402,3 +403,20 @@ def test_report_checks_its_options_and_folder_before_the_work(
     refused(["report", str(tmp_path), "--animate", "bogus"], capsys, "--animate", "bogus")
     subprocess.run(["mount", "-o", "remount,ro", str(small_disk)], check=True)
     refused(["report", str(small_disk)], capsys, "RUNDIR", "Read-only file system")
+
+
+def test_one_folder_holds_one_campaign_of_one_kind(tmp_path: Path) -> None:
+    from pyanalysis.campaign.run import check_same_campaign
+
+    sweep = {"cases": {"a": {}}, "campaign": {"varied": {"Gamma": [1.0]},
+                                             "fixed": {"nx": 8, "nz": 8}, "seed": None}}
+    # More values of the same sweep, and the extremes one at a time, are one campaign each
+    check_same_campaign(tmp_path, sweep, {"varied": {"Gamma": [1.1]},
+                                          "fixed": {"nx": 8, "nz": 8}, "seed": None})
+    check_same_campaign(tmp_path, {"cases": {"a": {}}, "campaign": {"extremes": ["a"]}},
+                        {"extremes": ["b"], "cpu_limit": 120.0})
+    with pytest.raises(ParameterError, match="fixed nx = 16, the table's 8"):
+        check_same_campaign(tmp_path, sweep, {"fixed": {"nx": 16, "nz": 8}, "seed": None})
+    with pytest.raises(ParameterError, match="another kind"):
+        check_same_campaign(tmp_path, sweep, {"onset_search": True,
+                                              "fixed": {"nx": 8, "nz": 8}, "seed": None})
