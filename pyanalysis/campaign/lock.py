@@ -21,7 +21,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from pyanalysis import jsonout
-from pyanalysis.errors import FolderBusy
+from pyanalysis.errors import FolderBusy, WriteFailed
 
 __all__ = ["LOCK_FILE", "campaign_lock"]
 
@@ -59,9 +59,9 @@ def campaign_lock(out: Path) -> Iterator[None]:
                 raise FolderBusy(str(out), holder or "another process") from None
             try:
                 jsonout.write_text(key / LOCK_FILE, f"{os.getpid()}\n")
-            except BaseException:
-                os.close(fd)
-                raise
+            except WriteFailed as exc:
+                # Only the message of a refusal needs it; what fails next names the disk
+                logger.debug("no holder record: %s", exc)
             _held[key] = [fd, 1]
     try:
         yield
