@@ -154,6 +154,8 @@ def output_folder(path: str | Path, name: str = "out") -> Path:
         Naming ``name``, for an empty path, a file, a path under a file, or a
         folder that cannot be made or written.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ParameterError(name, path, "a folder", "not a path")
     text = str(path)
     folder = Path(path)
     if not text:

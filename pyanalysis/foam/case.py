@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import os
 import re
 import shutil
 import threading
@@ -50,6 +51,8 @@ def check_case_path(path: str | Path, name: str = "case") -> Path:
         For an empty path or one with white space, which RunFunctions and
         the dictionaries' ``#include "$FOAM_CASE/..."`` split into words.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ParameterError(name, path, "a folder path", "not a path")
     text = str(path)
     if not text:
         raise ParameterError(name, text, "a folder path", "an empty path")

@@ -396,6 +396,8 @@ def _plan(axis: str, values: Sequence[float], gammas: Sequence[float], modes: Se
     """The map asked for, every point checked, or the first refusal (nothing computed yet)."""
     axis = check_choice("axis", axis, AXES)
     sides = check_choice("sides", sides, SIDES)
+    if not isinstance(base, BedParameters):
+        raise ParameterError("base", base, "a BedParameters")
     fineness = check_positive("fineness", fineness)
     L = check_positive("L", L)
     max_points = check_integer("max_points", max_points, 1)

@@ -420,3 +420,15 @@ def test_one_folder_holds_one_campaign_of_one_kind(tmp_path: Path) -> None:
     with pytest.raises(ParameterError, match="another kind"):
         check_same_campaign(tmp_path, sweep, {"onset_search": True,
                                               "fixed": {"nx": 8, "nz": 8}, "seed": None})
+
+
+def test_the_python_api_names_what_is_not_its_input(tmp_path: Path) -> None:
+    """Found by the probe of issue 20: TypeErrors from deep inside."""
+    from pyanalysis.campaign import run_sweep
+    from pyanalysis.pde.maps import stability_map
+
+    with pytest.raises(ParameterError, match="base = 'x'"):
+        stability_map(tmp_path, "H", [5.0], [1.2], base="x")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="out = None"):
+        run_sweep({"Gamma": [1.0]}, None)  # type: ignore[arg-type]
+    assert list(tmp_path.iterdir()) == []
