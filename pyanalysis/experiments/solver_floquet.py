@@ -42,12 +42,19 @@ from numpy.typing import NDArray
 from scipy.sparse.linalg import LinearOperator, eigs
 
 from pyanalysis import jsonout
-from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
-from pyanalysis.foam.case import make_case, read_parameters
+from pyanalysis.campaign.lock import campaign_lock
+from pyanalysis.errors import (
+    ParameterError,
+    check_choice,
+    check_in_range,
+    check_integer,
+    check_positive,
+)
+from pyanalysis.foam.case import check_case_path, make_case, read_parameters, template_parameters
 from pyanalysis.foam.fields import list_times, read_field, write_internal_field
 from pyanalysis.foam.runner import run_case
 
-__all__ = ["SYMMETRIES", "SolverFloquet", "solver_floquet"]
+__all__ = ["SYMMETRIES", "MAX_COUNT", "SolverFloquet", "solver_floquet"]
 
 logger = logging.getLogger(__name__)
 
@@ -57,6 +64,8 @@ SYMMETRIES = ("odd", "even", "none")
 
 #: Converged linear solves: the first pressure corrector too, to the final tolerance.
 _CONVERGED = {"solverTolerance": 1e-12}
+#: Multipliers at most: ARPACK takes several products (one solver period each) per one.
+MAX_COUNT = 20
 
 
 @dataclass(frozen=True)
@@ -134,9 +143,29 @@ def solver_floquet(out: str | Path, parameters: Mapping[str, Any], settle_period
     """
     symmetry = check_choice("symmetry", symmetry, SYMMETRIES)
     count = check_integer("count", count, 1)
+    if count > MAX_COUNT:
+        raise ParameterError("count", count, f"1 <= count <= {MAX_COUNT}",
+                             "each multiplier costs several solver runs of a period")
     epsilon = check_positive("epsilon", epsilon)
-    out = Path(out)
+    settle_periods = check_positive("settle_periods", settle_periods)
+    check_in_range("tolerance", tolerance, 0.0, 1.0)
     base_params = dict(parameters) | _CONVERGED
+    # Every entry, and the size of the problem, before anything is made
+    planned = template_parameters().replace(**base_params)
+    if 3 * planned.cells - 1 <= count + 2:
+        raise ParameterError("count", count, f"count < {3 * planned.cells - 3}",
+                             f"the unknowns of {planned.cells} cells")
+    out = jsonout.output_folder(check_case_path(out, "out"), "out")
+    with campaign_lock(out):
+        return _solver_floquet(out, parameters, base_params, settle_periods, count, epsilon,
+                               symmetry, tolerance, progress)
+
+
+def _solver_floquet(out: Path, parameters: Mapping[str, Any], base_params: dict[str, Any],
+                    settle_periods: float, count: int, epsilon: float, symmetry: str,
+                    tolerance: float, progress: Callable[[int, float], None] | None
+                    ) -> SolverFloquet:
+    """:func:`solver_floquet` once its input is checked, in the folder it holds."""
 
     def fresh(name: str, periods: float, state: Array | None) -> Path:
         case = out / name

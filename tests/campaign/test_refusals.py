@@ -14,6 +14,7 @@ import subprocess
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -432,3 +433,20 @@ def test_the_python_api_names_what_is_not_its_input(tmp_path: Path) -> None:
     with pytest.raises(ParameterError, match="out = None"):
         run_sweep({"Gamma": [1.0]}, None)  # type: ignore[arg-type]
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("kwargs", "named"), [
+    ({"count": 100}, "count <= 20"),                  # before: hundreds of solver runs
+    ({"count": 4, "parameters": {"nx": 1, "nz": 1}}, "count < 0"),  # before: ARPACK's ncv
+    ({"settle_periods": float("nan")}, "settle_periods"),
+    ({"tolerance": -1.0}, "tolerance"),
+    ({"parameters": {"Gamma": -1.0}}, "Gamma"),       # before: refused only once made
+])
+def test_solver_floquet_checks_its_input_before_any_case(tmp_path: Path, kwargs: dict[str, Any],
+                                                         named: str) -> None:
+    from pyanalysis.experiments.solver_floquet import solver_floquet
+
+    arguments: dict[str, Any] = {"parameters": {"nx": 8, "nz": 8}} | kwargs
+    with pytest.raises(ParameterError, match=named):
+        solver_floquet(tmp_path / "o", **arguments)
+    assert not (tmp_path / "o").exists()
