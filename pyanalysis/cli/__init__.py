@@ -7,19 +7,22 @@ its subcommands and gives each a ``func(args) -> int`` default.  The group
 modules only translate arguments into calls of the package.  Any of the
 package's errors (:mod:`pyanalysis.errors`) ends the program here, the one
 place that catches them, with one line on stderr and the error's exit status
-(2 for a bad parameter), never a traceback.
+(2 for a bad parameter), never a traceback; so does a full or read-only disk
+met by a writer outside :mod:`pyanalysis.jsonout` (a
+:class:`~pyanalysis.errors.WriteFailed`, exit status 1).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import logging
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from pyanalysis.errors import PyanalysisError
+from pyanalysis.errors import PyanalysisError, WriteFailed
 
 __all__ = ["COMMAND_GROUPS", "build_parser", "main"]
 
@@ -33,6 +36,10 @@ COMMAND_GROUPS: list[str] = [
     "pyanalysis.cli.sweep",
     "pyanalysis.cli.units",
 ]
+
+
+#: The errors of a disk that takes no more: full, over its quota, read-only.
+_DISK_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -66,3 +73,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except PyanalysisError as exc:
         print(f"pyanalysis: error: {exc}", file=sys.stderr)
         return exc.exit_status
+    except OSError as exc:
+        if exc.errno not in _DISK_ERRORS:
+            raise
+        # A writer that does not go through pyanalysis.jsonout: still one line
+        error = WriteFailed.from_os_error(exc.filename or "a file", exc)
+        print(f"pyanalysis: error: {error}", file=sys.stderr)
+        return error.exit_status

@@ -450,3 +450,16 @@ def test_solver_floquet_checks_its_input_before_any_case(tmp_path: Path, kwargs:
     with pytest.raises(ParameterError, match=named):
         solver_floquet(tmp_path / "o", **arguments)
     assert not (tmp_path / "o").exists()
+
+
+def test_a_full_disk_met_by_any_writer_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """The command line's backstop for writers outside jsonout (the sweep report's figures)."""
+    import errno
+
+    def full(*args: Any, **kwargs: Any) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "f.png"))
+
+    monkeypatch.setattr("pyanalysis.reports.theory.plot_fig1", full)
+    refused(["theory", "fig1", "-o", str(tmp_path / "f.png")], capsys, "could not write",
+            "f.png", "No space left on device", status=1)
