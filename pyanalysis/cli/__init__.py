@@ -22,7 +22,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from pyanalysis.errors import PyanalysisError, WriteFailed
+from pyanalysis.errors import Interrupted, PyanalysisError, WriteFailed
 
 __all__ = ["COMMAND_GROUPS", "build_parser", "main"]
 
@@ -73,6 +73,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except PyanalysisError as exc:
         print(f"pyanalysis: error: {exc}", file=sys.stderr)
         return exc.exit_status
+    except KeyboardInterrupt:
+        # Ctrl-C in a command without a handler of its own (those with one raise Interrupted)
+        print("pyanalysis: error: interrupted (SIGINT)", file=sys.stderr)
+        return Interrupted.exit_status
     except OSError as exc:
         if exc.errno not in _DISK_ERRORS:
             raise

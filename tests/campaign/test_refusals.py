@@ -463,3 +463,12 @@ def test_a_full_disk_met_by_any_writer_is_one_line(tmp_path: Path, monkeypatch: 
     monkeypatch.setattr("pyanalysis.reports.theory.plot_fig1", full)
     refused(["theory", "fig1", "-o", str(tmp_path / "f.png")], capsys, "could not write",
             "f.png", "No space left on device", status=1)
+
+
+def test_ctrl_c_anywhere_is_one_line_and_130(monkeypatch: pytest.MonkeyPatch,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    def pressed(*args: Any, **kwargs: Any) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("pyanalysis.cli.theory.onset", pressed)
+    refused(["theory", "onset"], capsys, "interrupted", status=130)
