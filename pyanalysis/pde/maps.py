@@ -404,7 +404,7 @@ def _plan(axis: str, values: Sequence[float], gammas: Sequence[float], modes: Se
     if not values or not gammas:
         raise ParameterError("values", f"{len(values)} values, {len(gammas)} drives",
                              "at least one of each")
-    values = list(dict.fromkeys(check_finite(axis, v) for v in values))
+    values = sorted(dict.fromkeys(check_finite(axis, v) for v in values))
     gammas = sorted(dict.fromkeys(check_finite("gamma", g) for g in gammas))
     if len(values) * len(gammas) > max_points:
         raise ParameterError("points", f"{len(values)} values x {len(gammas)} drives",
@@ -448,9 +448,9 @@ def _merge(path: Path, table: StabilityMap) -> StabilityMap:
             raise ParameterError(name, mine[name], f"{theirs[name]!r}, as in {path}",
                                  "a rerun adds columns to a map of the same settings; "
                                  "use another --out for another map")
-    # Every column kept, the new ones after them; a column with a failed
+    # Every column kept, the new ones among them; a column with a failed
     # point is computed again (with what the code now does)
-    table.values = list(dict.fromkeys(old.values + table.values))
+    table.values = sorted(dict.fromkeys(old.values + table.values))
     failed = {p.value for p in old.points if p.failed is not None}
     table.points = [p for p in old.points if p.value not in failed]
     return table
