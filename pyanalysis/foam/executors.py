@@ -147,6 +147,14 @@ class _LocalExecution:
         # The pid file stays: a stopped group is found dead by stop_leftover.
         _stop_group(self.process.pid)
         self.process.wait()
+        # Gone once the solver's zombie, Allrun's child, is reaped by init too
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline:
+            try:
+                os.killpg(self.process.pid, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.02)
         self.span = (self.started, time.time())
 
     def cpu_seconds(self) -> float | None:
