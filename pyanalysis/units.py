@@ -220,12 +220,21 @@ def to_physical(
     )
 
 
+#: The range of every dimensionless group (:data:`pyanalysis.theory.stability.SCALES`).
+_SCALES = (1e-100, 1e100)
+
+
 def _finite_groups(groups: dict[str, float]) -> dict[str, float]:
     """``groups``, after checking that none overflowed to inf or underflowed to 0."""
     for name, value in groups.items():
         if not (math.isfinite(value) and value > 0):
             raise ParameterError(name, value, f"0 < {name} < inf",
                                  "the inputs are too far apart in scale for double precision")
+        # The model's scales (its squares stay floats): L = 1e-316 from a width
+        # of 1e-320 m was printed, then refused by every command it fed
+        if not _SCALES[0] <= value <= _SCALES[1]:
+            raise ParameterError(name, value, f"{_SCALES[0]:g} <= {name} <= {_SCALES[1]:g}",
+                                 "the inputs are too far apart in scale for the model")
     return groups
 
 

@@ -472,3 +472,10 @@ def test_ctrl_c_anywhere_is_one_line_and_130(monkeypatch: pytest.MonkeyPatch,
 
     monkeypatch.setattr("pyanalysis.cli.theory.onset", pressed)
     refused(["theory", "onset"], capsys, "interrupted", status=130)
+
+
+def test_units_beyond_the_models_scales_are_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    # Found by the probe: L = 1e-316 printed with exit 0, refused by every command after
+    refused(["units", "--frequency", "50", "--amplitude", "0.002", "--width", "1e-320",
+             "--height", "0.006", "--nu", "5e-3", "--temperature", "0.0018"], capsys,
+            "L = 1.00640836e-316", "1e-100 <= L")
