@@ -479,3 +479,10 @@ def test_units_beyond_the_models_scales_are_refused(capsys: pytest.CaptureFixtur
     refused(["units", "--frequency", "50", "--amplitude", "0.002", "--width", "1e-320",
              "--height", "0.006", "--nu", "5e-3", "--temperature", "0.0018"], capsys,
             "L = 1.00640836e-316", "1e-100 <= L")
+
+
+def test_scene_report_checks_its_out_before_measuring(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "file").write_text("")
+    refused(["scene", "report", "bouncing", "--out", str(tmp_path / "file")], capsys,
+            "out", "it is a file")
