@@ -22,6 +22,7 @@ this module translates arguments.  Provides :func:`add_parser`, the hook of
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import sys
 from pathlib import Path
@@ -40,7 +41,7 @@ logger = logging.getLogger(__name__)
 def _common(parser: argparse.ArgumentParser) -> None:
     """Options shared by sweep and onset: what each case is."""
     from pyanalysis.analysis.seeding import SEED_FIELDS, SEED_SHAPES, Seed
-    from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS
+    from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, MAX_SAMPLES, MAX_WRITES
     from pyanalysis.campaign.sweep import DEFAULT_SIDES
 
     seed = Seed()
@@ -81,6 +82,12 @@ def _common(parser: argparse.ArgumentParser) -> None:
                         help=f"refuse a plan of more cases (default {MAX_CASES})")
     parser.add_argument("--max-cells", type=int, default=MAX_CELLS,
                         help=f"refuse a case of more cells (default {MAX_CELLS})")
+    parser.add_argument("--max-writes", type=int, default=MAX_WRITES,
+                        help="refuse a case of more writes, periods/writeEvery "
+                             f"(default {MAX_WRITES})")
+    parser.add_argument("--max-samples", type=int, default=MAX_SAMPLES,
+                        help="refuse a case of more steps at the longest step, periods x "
+                             f"samplesPerPeriod (default {MAX_SAMPLES})")
     parser.add_argument("--out", type=folder, required=True, help="the sweep folder")
     add_executor_options(parser)
 
@@ -173,12 +180,16 @@ def _sides(args: argparse.Namespace, fixed: dict[str, Any]) -> list[Any]:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from pyanalysis.campaign.onset import ONSET_FILE
     from pyanalysis.campaign.plan import parse_values
     from pyanalysis.campaign.sweep import run_sweep
 
     executor = executor_from(args)
     if args.cancel:
         return cancel_folders([args.out], executor)
+    if any(Path(args.out).glob(f"*/{ONSET_FILE}")):
+        raise ParameterError("--out", str(args.out), "a sweep folder",
+                             "it holds onset searches; use another --out")
     fixed = _settings(args)
     varied: dict[str, list[Any]] = {}
     if args.gamma is not None:
@@ -199,7 +210,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                                      "seed": seed.as_dict() if seed else None,
                                      "preset": args.preset},
                         remeasure=args.remeasure, max_cases=args.max_cases,
-                        max_cells=args.max_cells)
+                        max_cells=args.max_cells, max_writes=args.max_writes,
+                        max_samples=args.max_samples)
     for name in summary.failed:
         print(f"failed: {name}: {summary.rows[name].get('reason')}")
     print(f"sweep {summary.line}")
@@ -209,9 +221,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_onset(args: argparse.Namespace) -> int:
-    from pyanalysis.campaign.onset import run_onset_search
+    from pyanalysis.campaign.lock import campaign_lock
     from pyanalysis.campaign.plan import parse_range
+    from pyanalysis.campaign.results import RESULTS
     from pyanalysis.campaign.sweep import check_onset_search
+    from pyanalysis.jsonout import output_folder
 
     executor = executor_from(args)
     fixed = _settings(args)
@@ -222,7 +236,24 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     seed = _seed(args)
     # Every side's search is refused before the first one runs.
     check_onset_search(fixed, sides, seed)
+    if (Path(args.out) / RESULTS).is_file():
+        # Its searches go to --out/<side>: the sweep's table would not see them
+        raise ParameterError("--out", str(args.out), "a folder of onset searches",
+                             f"it holds a sweep ({RESULTS}); use another --out")
     workers = 1 if args.workers is None else args.workers
+    # A sweep running in --out holds it: not made here, so that a refusal
+    # of the search's plan leaves nothing behind
+    held = (campaign_lock(output_folder(args.out, "--out")) if Path(args.out).is_dir()
+            else contextlib.nullcontext())
+    with held:
+        return _onsets(args, fixed, sides, seed, low, high, workers, executor)
+
+
+def _onsets(args: argparse.Namespace, fixed: dict[str, Any], sides: list[Any],
+            seed: Seed | None, low: float, high: float, workers: int, executor: Any) -> int:
+    """Each side's onset search in turn, in ``--out/<side>``; the exit status."""
+    from pyanalysis.campaign.onset import run_onset_search
+
     status = 0
     for side in sides:
         result = run_onset_search(fixed | {"sideWalls": side}, seed, low, high, args.tol,
@@ -230,7 +261,8 @@ def _cmd_onset(args: argparse.Namespace) -> int:
                                   processes=args.processes, initial=args.initial,
                                   progress=sys.stderr.isatty(), remeasure=args.remeasure,
                                   max_cases=args.max_cases, max_cells=args.max_cells,
-                                  executor=executor)
+                                  executor=executor, max_writes=args.max_writes,
+                                  max_samples=args.max_samples)
         print(f"{side}: {result['message']}")
         if result["character"]:
             print(f"{side}: {result['character']}")
@@ -242,11 +274,22 @@ def _cmd_onset(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
+    from pyanalysis.errors import check_integer
     from pyanalysis.experiments.sweep_report import gather
+    from pyanalysis.jsonout import output_folder
     from pyanalysis.reports.sweep import write_report
 
     if not args.rundir.is_dir():
         raise ParameterError("RUNDIR", str(args.rundir), "an existing sweep folder")
+    # Before the work: a report that cannot be written, or a bad animation, was
+    # found only at the end (33 s), or only warned about
+    output_folder(args.rundir, "RUNDIR")
+    check_integer("frames", args.frames, 1)
+    if args.animate:
+        chosen = args.rundir / args.animate
+        if not (chosen / "caseParameters").is_file():
+            raise ParameterError("--animate", args.animate,
+                                 f"a case folder under {args.rundir}, or '' for none")
     report = gather(args.rundir, animate=args.animate, frames=args.frames,
                     pde_fineness=args.pde_fineness, workers=args.workers)
     path = write_report(report, args.rundir)

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import json
 import logging
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -37,9 +36,9 @@ from pyanalysis import jsonout
 from pyanalysis.analysis.growth import signal_modes
 from pyanalysis.campaign.onset import ONSET_FILE
 from pyanalysis.campaign.results import RESULTS, manifest_path, read_results
-from pyanalysis.errors import ParameterError, check_integer, check_positive
+from pyanalysis.errors import CorruptData, ParameterError, check_integer, check_positive
 from pyanalysis.experiments.animation import PeriodFrames, run_period
-from pyanalysis.pde.maps import column
+from pyanalysis.pde.maps import MapPoint, compute_columns
 from pyanalysis.pde.params import BedParameters
 from pyanalysis.theory import ModelParameters, floquet_peak, onset, sigma_m
 from pyanalysis.theory.stability import growth_rate_averaged, maximise_over_q
@@ -264,8 +263,8 @@ class _PdeCache:
             try:
                 self.points = json.loads(self.path.read_text())["points"]
             except (ValueError, KeyError, TypeError) as exc:
-                raise ParameterError("PDE cache", str(self.path), f"the {PDE_CACHE} a report wrote",
-                                     f"{exc}; remove it to compute the exponents again") from None
+                raise CorruptData(f"{self.path} is not the {PDE_CACHE} a report writes ({exc}); "
+                                  "remove it to compute the exponents again") from None
 
     def _key(self, bed: BedParameters, L: float) -> dict[str, Any]:
         return asdict(replace(bed, gamma=0.0)) | {"L": L, "fineness": self.fineness}
@@ -282,17 +281,20 @@ class _PdeCache:
         missing = sorted({g for g in gammas if not self._has(key, g, modes)})
         if missing:
             logger.info("PDE exponents at %d drives (fineness %g)", len(missing), self.fineness)
-            chunks = [list(c) for c in np.array_split(missing, min(self.workers, len(missing)))]
-            with ProcessPoolExecutor(len(chunks)) as pool:
-                columns = [pool.submit(column, bed, "H", bed.H, chunk, modes, L, "slip",
-                                       self.fineness) for chunk in chunks]
-                for done in as_completed(columns):
-                    for point in done.result():
-                        old = self._find(key, point["gamma"])
-                        if old is not None:
-                            self.points.remove(old)
-                        self.points.append({"key": key} | point)
-                    jsonout.write(self.path, {"points": self.points})
+            chunks = [[float(g) for g in c]
+                      for c in np.array_split(missing, min(self.workers, len(missing)))]
+
+            def done(points: list[MapPoint]) -> None:
+                for point in points:
+                    old = self._find(key, point.gamma)
+                    if old is not None:
+                        self.points.remove(old)
+                    self.points.append({"key": key} | point.as_json("H"))
+                jsonout.write(self.path, {"points": self.points})
+
+            compute_columns([(bed, "H", bed.H, chunk, modes, L, "slip", self.fineness)
+                             for chunk in chunks], self.workers, done,
+                            lambda: f"the drives computed so far kept in {self.path}")
         found = {g: self._find(key, g) for g in gammas}
         return {g: p for g, p in found.items() if p is not None}
 

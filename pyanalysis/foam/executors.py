@@ -24,7 +24,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
 
-from pyanalysis.errors import ParameterError
+from pyanalysis import jsonout
+from pyanalysis.errors import ParameterError, WriteFailed
 from pyanalysis.foam.environment import environ_with_foam
 
 __all__ = ["Execution", "Executor", "LocalExecutor", "PID_FILE"]
@@ -108,12 +109,24 @@ def _stop_group(pid: int, timeout: float = 10.0) -> None:
         except ProcessLookupError:
             return
         deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            try:
-                os.killpg(pid, 0)
-            except ProcessLookupError:
-                return
-            time.sleep(0.1)
+        # Ended once only zombies are left: an unreaped Allrun (our own child,
+        # reaped by the caller) kept killpg(pid, 0) true for the full 10 s
+        while time.monotonic() < deadline and _group_alive(pid):
+            time.sleep(0.05)
+        if not _group_alive(pid):
+            return
+
+
+def _group_alive(group: int) -> bool:
+    """Whether a process of the group runs (is not a zombie)."""
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # ended while being read
+        if int(fields[2]) == group and fields[0] != "Z":
+            return True
+    return False
 
 
 class _LocalExecution:
@@ -134,6 +147,14 @@ class _LocalExecution:
         # The pid file stays: a stopped group is found dead by stop_leftover.
         _stop_group(self.process.pid)
         self.process.wait()
+        # Gone once the solver's zombie, Allrun's child, is reaped by init too
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline:
+            try:
+                os.killpg(self.process.pid, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.02)
         self.span = (self.started, time.time())
 
     def cpu_seconds(self) -> float | None:
@@ -185,7 +206,13 @@ class LocalExecutor:
             process = subprocess.Popen(list(argv), cwd=case, env=environ_with_foam(),
                                        stdout=subprocess.DEVNULL, stderr=err,
                                        start_new_session=True)
-        (case / PID_FILE).write_text(f"{process.pid}\n")
+        try:
+            jsonout.write_text(case / PID_FILE, f"{process.pid}\n")
+        except WriteFailed:
+            # A run that no record names would outlive a killed driver
+            _stop_group(process.pid)
+            process.wait()
+            raise
         return _LocalExecution(process, case, started)
 
     def adopt(self, case: Path) -> None:
@@ -196,7 +223,12 @@ class LocalExecutor:
         pid_file = case / PID_FILE
         if not pid_file.is_file():
             return False
-        pid = int(pid_file.read_text().split()[0])
+        try:
+            pid = int(pid_file.read_text().split()[0])
+        except (ValueError, IndexError, UnicodeDecodeError) as exc:
+            # Garbage, or empty as a full disk leaves it: no run that it could name
+            jsonout.set_aside(pid_file, f"not a process id: {exc}")
+            return False
         # Still the Allrun started in this case (a reused pid has another cwd)?
         try:
             alive = Path(f"/proc/{pid}/cwd").resolve() == case.resolve()

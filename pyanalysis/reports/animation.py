@@ -7,6 +7,7 @@ ran and read; nothing here runs or reads a case.
 from __future__ import annotations
 
 import logging
+import os
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +59,12 @@ def draw_period(period: PeriodFrames, out_gif: Path) -> Path:
                        f"phase t/T = {t / params.period - period.start:.2f}")
         return image, arrows, title
 
-    FuncAnimation(fig, draw, frames=len(data)).save(out_gif, writer=PillowWriter(fps=8))
-    plt.close(fig)
+    # Whole or not at all: the writer fills a file of its own, renamed when done
+    part = out_gif.with_name(f".{out_gif.stem}.part{out_gif.suffix}")
+    try:
+        FuncAnimation(fig, draw, frames=len(data)).save(part, writer=PillowWriter(fps=8))
+        os.replace(part, out_gif)
+    finally:
+        part.unlink(missing_ok=True)
+        plt.close(fig)
     return out_gif

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from pyanalysis.experiments.sweep_report import SweepReport, simulated_rate
+from pyanalysis.jsonout import save_figure
 from pyanalysis.theory import ModelParameters, sigma_m
 
 __all__ = ["PAPER_GAMMA_C", "plot_amplitude", "plot_growth", "plot_wavenumber"]
@@ -35,7 +36,7 @@ def _finish(fig: Any, ax: Any, path: Path, ylabel: str, title: str) -> None:
     ax.set_title(title, fontsize=8)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -91,7 +92,7 @@ def plot_growth(path: Path, report: SweepReport) -> None:
                      fontsize=8)
         ax.legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     plt.close(fig)
 
 

@@ -12,7 +12,9 @@ import math
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -28,9 +30,10 @@ from pyanalysis.foam import check_parameters
 from pyanalysis.jsonout import write
 
 
-def refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str) -> str:
-    """Run the command line; it must exit 2 with one line naming ``words``."""
-    assert main(argv) == 2
+def refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str,
+            status: int = 2) -> str:
+    """Run the command line; it must exit ``status`` (2) with one line naming ``words``."""
+    assert main(argv) == status
     err = capsys.readouterr().err
     assert err.count("\n") == 1, err
     assert "Traceback" not in err
@@ -280,3 +283,206 @@ def test_units_of_an_overflowing_drive_are_refused(capsys: pytest.CaptureFixture
     refused(["units", "--frequency", "1e308", "--amplitude", "0.002", "--width", "0.006",
              "--height", "0.006", "--nu", "5e-3", "--temperature", "0.0018"], capsys,
             "frequency")
+
+
+# --- Issue 20: the theory's overflows and unbounded work, refused in one line ----------
+
+@pytest.mark.parametrize(("args", "named"), [
+    # Before: OverflowError tracebacks
+    (["onset", "--R", "1e160"], "R = 1e+160"),
+    (["onset", "--L", "1e-300"], "L = 1e-300"),
+    (["fig1", "--R", "1e160", "-o", "f.png"], "R = 1e+160"),
+    (["sigma", "--gamma", "1.2", "--L", "1e-300"], "L = 1e-300"),
+    # Before: 14.9 GiB tried; more than 120 s without a bound
+    (["sigma", "--gamma", "1.2", "--n", "2000000000"], "n <= 100000"),
+    (["onset", "--M", "1000"], "M <= 100"),
+    # Before: an empty map drawn
+    (["map", "--methods", ",", "-o", "m.png"], "methods"),
+    (["all", "--methods", ",", "--out", "o"], "methods"),
+])
+def test_theory_refuses_overflows_and_unbounded_work(tmp_path: Path, args: list[str], named: str,
+                                                     capsys: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    refused(["theory", *args], capsys, named)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_theory_functions_refuse_what_is_not_their_input() -> None:
+    from pyanalysis.theory.stability import ModelParameters, sigma_eff
+
+    # Before: '0.2' was read as a number; None raised AttributeError
+    with pytest.raises(ParameterError, match="q = '0.2'"):
+        sigma_eff("0.2", 1.2, ModelParameters())
+    with pytest.raises(ParameterError, match="params = None"):
+        sigma_eff(0.2, 1.2, None)  # type: ignore[arg-type]
+    assert sigma_eff(np.array([0.2]), 1.2, ModelParameters()).shape == (1,)
+
+
+@pytest.mark.parametrize("command", [["fig1", "-o"], ["all", "--out"]])
+def test_a_full_disk_is_named_and_leaves_no_empty_figure(
+        small_disk: Path, full_disk: Callable[[], Path], command: list[str],
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """Before: tracebacks, and 0-byte fig1.png left behind."""
+    target = small_disk / "fig1.png" if command[0] == "fig1" else small_disk
+    filler = full_disk()
+    refused(["theory", command[0], command[1], str(target)], capsys, "could not write",
+            "No space left on device", status=1)
+    assert [p.name for p in small_disk.iterdir()] == ["filler"]
+    filler.unlink()
+    if command[0] == "fig1":
+        assert main(["theory", "fig1", "-o", str(target)]) == 0
+        assert target.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_parse_values_keeps_its_limit_exact_and_refuses_empty_items() -> None:
+    # Before: 5 values with a limit of 5 were "at most 5 values"; 1,,2 was read as 1,2
+    assert parse_values("Gamma", "1:1.4:0.1", 5) == [1.0, 1.1, 1.2, 1.3, 1.4]
+    with pytest.raises(ParameterError, match="at most 5 values"):
+        parse_values("Gamma", "1:1.5:0.1", 5)
+    with pytest.raises(ParameterError, match="no empty item"):
+        parse_values("Gamma", "1,,2")
+    with pytest.raises(ParameterError, match="no empty item"):
+        parse_values("Gamma", "1,2,")
+
+
+def test_a_lock_survives_its_file_deleted_by_hand(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """Before: deleting .campaign.lock let a second sweep stop the first's solvers."""
+    holder = subprocess.Popen([sys.executable, "-c",
+                               "import sys, time; from pyanalysis.campaign.lock import "
+                               "campaign_lock\nwith campaign_lock(sys.argv[1]):\n"
+                               "    print('held', flush=True); time.sleep(60)", str(tmp_path)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout is not None and holder.stdout.readline() == "held\n"
+        (tmp_path / ".campaign.lock").unlink()
+        refused(SWEEP + ["--out", str(tmp_path)], capsys, "is in use")
+        refused(["sweep", "--cancel", "--out", str(tmp_path)], capsys, "is in use")
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+@pytest.mark.parametrize(("option", "value", "named"), [
+    ("--set", "writeEvery=1e-4", "max_writes = 500"),         # before: 64 MB in 15 s
+    ("--set", "samplesPerPeriod=1e6", "max_samples = 1000000"),  # before: 32 MB in 90 s
+])
+def test_a_case_that_would_write_without_bound_is_refused(tmp_path: Path, option: str,
+                                                          value: str, named: str,
+                                                          capsys: pytest.CaptureFixture[str]
+                                                          ) -> None:
+    refused(SWEEP + [option, value, "--out", str(tmp_path / "o")], capsys, named, "raise --max-")
+    refused(["onset", "--mesh", "8x8", "--periods", "2", option, value, "--out",
+             str(tmp_path / "o")], capsys, named)
+    assert not (tmp_path / "o").exists()
+    # Raised on purpose, the plan is made
+    assert plan_cases({"Gamma": [1.0]}, {"writeEvery": 1e-4, "periods": 2, "averageFrom": 1},
+                      max_writes=20000)
+
+
+def test_a_results_row_that_is_not_a_result_is_run_again_not_skipped(tmp_path: Path,
+                                                                     caplog: pytest.LogCaptureFixture
+                                                                     ) -> None:
+    """Before: {"status": "done"} without measures skipped a cut-off case; a list raised
+    AttributeError; report then failed with KeyError: 'measures'."""
+    write(tmp_path / "results.json", {"cases": {"a": {"status": "done"}, "b": [1, 2],
+                                                "c": {"status": "done", "measures": {"A": 1}}}})
+    assert list(read_results(tmp_path)["cases"]) == ["c"]
+    assert "case a is not a result (done without its measures)" in caplog.text
+    assert "case b is not a result (a JSON list" in caplog.text
+    table = read_results(tmp_path, keep_copy=True)
+    assert list(table["cases"]) == ["c"]
+    assert "'b': [" in (tmp_path / "results.json.unreadable-1").read_text().replace('"', "'")
+
+
+def test_report_checks_its_options_and_folder_before_the_work(
+        tmp_path: Path, small_disk: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Before: --animate bogus and --frames 0 warned and exited 0; a read-only RUNDIR
+    failed after 33 s of work."""
+    refused(["report", str(tmp_path), "--frames", "0"], capsys, "frames")
+    refused(["report", str(tmp_path), "--animate", "bogus"], capsys, "--animate", "bogus")
+    subprocess.run(["mount", "-o", "remount,ro", str(small_disk)], check=True)
+    refused(["report", str(small_disk)], capsys, "RUNDIR", "Read-only file system")
+
+
+def test_one_folder_holds_one_campaign_of_one_kind(tmp_path: Path) -> None:
+    from pyanalysis.campaign.run import check_same_campaign
+
+    sweep = {"cases": {"a": {}}, "campaign": {"varied": {"Gamma": [1.0]},
+                                             "fixed": {"nx": 8, "nz": 8}, "seed": None}}
+    # More values of the same sweep, and the extremes one at a time, are one campaign each
+    check_same_campaign(tmp_path, sweep, {"varied": {"Gamma": [1.1]},
+                                          "fixed": {"nx": 8, "nz": 8}, "seed": None})
+    check_same_campaign(tmp_path, {"cases": {"a": {}}, "campaign": {"extremes": ["a"]}},
+                        {"extremes": ["b"], "cpu_limit": 120.0})
+    with pytest.raises(ParameterError, match="fixed nx = 16, the table's 8"):
+        check_same_campaign(tmp_path, sweep, {"fixed": {"nx": 16, "nz": 8}, "seed": None})
+    with pytest.raises(ParameterError, match="another kind"):
+        check_same_campaign(tmp_path, sweep, {"onset_search": True,
+                                              "fixed": {"nx": 8, "nz": 8}, "seed": None})
+
+
+def test_the_python_api_names_what_is_not_its_input(tmp_path: Path) -> None:
+    """Found by the probe of issue 20: TypeErrors from deep inside."""
+    from pyanalysis.campaign import run_sweep
+    from pyanalysis.pde.maps import stability_map
+
+    with pytest.raises(ParameterError, match="base = 'x'"):
+        stability_map(tmp_path, "H", [5.0], [1.2], base="x")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="out = None"):
+        run_sweep({"Gamma": [1.0]}, None)  # type: ignore[arg-type]
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("kwargs", "named"), [
+    ({"count": 100}, "count <= 20"),                  # before: hundreds of solver runs
+    ({"count": 4, "parameters": {"nx": 1, "nz": 1}}, "count < 0"),  # before: ARPACK's ncv
+    ({"settle_periods": float("nan")}, "settle_periods"),
+    ({"tolerance": -1.0}, "tolerance"),
+    ({"parameters": {"Gamma": -1.0}}, "Gamma"),       # before: refused only once made
+])
+def test_solver_floquet_checks_its_input_before_any_case(tmp_path: Path, kwargs: dict[str, Any],
+                                                         named: str) -> None:
+    from pyanalysis.experiments.solver_floquet import solver_floquet
+
+    arguments: dict[str, Any] = {"parameters": {"nx": 8, "nz": 8}} | kwargs
+    with pytest.raises(ParameterError, match=named):
+        solver_floquet(tmp_path / "o", **arguments)
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_full_disk_met_by_any_writer_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """The command line's backstop for writers outside jsonout (the sweep report's figures)."""
+    import errno
+
+    def full(*args: Any, **kwargs: Any) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "f.png"))
+
+    monkeypatch.setattr("pyanalysis.reports.theory.plot_fig1", full)
+    refused(["theory", "fig1", "-o", str(tmp_path / "f.png")], capsys, "could not write",
+            "f.png", "No space left on device", status=1)
+
+
+def test_ctrl_c_anywhere_is_one_line_and_130(monkeypatch: pytest.MonkeyPatch,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    def pressed(*args: Any, **kwargs: Any) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("pyanalysis.cli.theory.onset", pressed)
+    refused(["theory", "onset"], capsys, "interrupted", status=130)
+
+
+def test_units_beyond_the_models_scales_are_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    # Found by the probe: L = 1e-316 printed with exit 0, refused by every command after
+    refused(["units", "--frequency", "50", "--amplitude", "0.002", "--width", "1e-320",
+             "--height", "0.006", "--nu", "5e-3", "--temperature", "0.0018"], capsys,
+            "L = 1.00640836e-316", "1e-100 <= L")
+
+
+def test_scene_report_checks_its_out_before_measuring(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "file").write_text("")
+    refused(["scene", "report", "bouncing", "--out", str(tmp_path / "file")], capsys,
+            "out", "it is a file")
