@@ -126,6 +126,8 @@ def prepare_case(out: Path, spec: CaseSpec, params: CaseParameters,
         shutil.rmtree(making, ignore_errors=True)
         raise WriteFailed.from_os_error(making, exc) from None
     making.rename(case)
+    # ParaView's empty marker file is named after the case folder
+    (case / f"{making.name}.foam").rename(case / f"{case.name}.foam")
     return case
 
 

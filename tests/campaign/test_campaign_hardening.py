@@ -108,7 +108,7 @@ def test_a_garbage_table_is_a_named_failure_on_remeasure(tmp_path: Path) -> None
     out = tmp_path / "s"
     args = ["sweep", "--gamma", "1", "--mesh", "8x8", "--periods", "3", "--out", str(out)]
     assert sweep(*args).returncode == 0
-    table = next(out.glob("*/postProcessing/modeProjection/0/modeProjection.dat"))
+    table = next(out.glob("*/postProcessing/modeProjection/*/modeProjection.dat"))
     table.write_text(table.read_text() + "not a number\n")
     again = sweep(*args, "--remeasure")
     assert again.returncode == 1 and "Traceback" not in again.stderr
@@ -265,9 +265,11 @@ def test_a_full_disk_stops_the_sweep_with_its_name_and_a_rerun_continues(
     again = sweep(*args)
     assert again.returncode == 0, again.stderr
     assert [r["status"] for r in read_results(out)["cases"].values()] == ["done", "done"]
+    assert sorted(p.name for p in out.glob("*/*.foam")) == [
+        "Gamma1.1_sideWallsnoSlip.foam", "Gamma1_sideWallsnoSlip.foam"]
     assert not [p for p in out.rglob("*") if p.is_file() and p.stat().st_size == 0
                 and p.name not in (".allrun.stderr",) and "log." not in p.name
-                and p.parent.name != "uniform"]
+                and p.parent.name != "uniform" and p.suffix != ".foam"]  # ParaView's marker
 
 
 def test_sigterm_stops_a_sweep_and_its_solver_at_once(tmp_path: Path) -> None:
