@@ -133,13 +133,19 @@ class FolderBusy(PyanalysisError):
         The folder, as given.
     holder : str
         Who holds it (a process id).
+    name : str
+        The parameter that names the folder (``out``, ``scene``).
+    what : str
+        What the holder runs there.
     """
 
     exit_status = 2
 
-    def __init__(self, folder: str, holder: str) -> None:
+    def __init__(self, folder: str, holder: str, name: str = "out",
+                 what: str = "a campaign") -> None:
         self.folder, self.holder = folder, holder
-        super().__init__(f"out = {folder!r} is in use: process {holder} is running a campaign in it")
+        super().__init__(f"{name} = {folder!r} is in use by process {holder}, which is running "
+                         f"{what} in it: wait for its end, or stop it")
 
 
 class SetupError(PyanalysisError):

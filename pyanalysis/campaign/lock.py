@@ -30,8 +30,12 @@ _guard = threading.Lock()
 
 
 @contextlib.contextmanager
-def campaign_lock(out: Path) -> Iterator[None]:
+def campaign_lock(out: Path, name: str = "out", what: str = "a campaign") -> Iterator[None]:
     """Hold the lock of campaign folder ``out`` (an existing folder) while in the block.
+
+    ``name`` and ``what`` word the refusal: the parameter that names the
+    folder, and what its holder runs there (a scene run holds its scene's
+    folder the same way).
 
     Raises
     ------
@@ -49,7 +53,7 @@ def campaign_lock(out: Path) -> Iterator[None]:
             except BlockingIOError:
                 holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
                 os.close(fd)
-                raise FolderBusy(str(out), holder) from None
+                raise FolderBusy(str(out), holder, name, what) from None
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
             _held[key] = [fd, 1]

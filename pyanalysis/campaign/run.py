@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import logging
 import shutil
-import signal
 import sys
 import threading
 import time
@@ -41,6 +40,7 @@ from pyanalysis.campaign.results import (
     write_manifest,
     write_results,
 )
+from pyanalysis.campaign.signals import interrupt_on_signals
 from pyanalysis.errors import CaseFailed, Interrupted, ParameterError, check_integer
 from pyanalysis.foam.case import check_case_path, make_case
 from pyanalysis.foam.environment import require_solver
@@ -304,12 +304,8 @@ class _Campaign:
         total = sum(ends.values())
         finished_time = 0.0
 
-        def on_signal(signum: int, frame: Any) -> None:
-            raise Interrupted(f"signal {signum}")
-
-        in_main = threading.current_thread() is threading.main_thread()
-        previous = ({s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-                    if in_main else {})
+        signals = interrupt_on_signals()
+        signals.__enter__()
         pool = ThreadPoolExecutor(max_workers=self.workers)
         bar = tqdm(total=round(total, 3), unit="t", disable=not progress, dynamic_ncols=True,
                    bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
@@ -341,8 +337,7 @@ class _Campaign:
             self.stop.set()
             pool.shutdown(wait=True, cancel_futures=True)
             bar.close()
-            for s, handler in previous.items():
-                signal.signal(s, handler)
+            signals.__exit__(None, None, None)
             write_results(self.out, self.table)
         summary.wall_time = time.perf_counter() - started
         summary.rows = {s.name: self.table["cases"].get(s.name) for s in self.specs}

@@ -16,7 +16,7 @@ import logging
 import sys
 
 from pyanalysis.cli.options import folder
-from pyanalysis.errors import ParameterError
+from pyanalysis.errors import Interrupted, ParameterError
 
 __all__ = ["add_parser"]
 
@@ -58,11 +58,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     if args.test and args.preset:
         raise ParameterError("--preset", args.preset, "either --test or --preset, not both")
-    if args.preset:
-        run = run_preset_scene(args.name, args.preset, processes=args.processes)
-    else:
-        run = run_scene(args.name, test=args.test, processes=args.processes,
-                        progress=sys.stderr.isatty())
+    try:
+        if args.preset:
+            run = run_preset_scene(args.name, args.preset, processes=args.processes)
+        else:
+            run = run_scene(args.name, test=args.test, processes=args.processes,
+                            progress=sys.stderr.isatty())
+    except Interrupted:
+        # As a study's: the solver is stopped; a scene run starts afresh.
+        print(f"scene {args.name} interrupted: its solver is stopped; run again to start it afresh")
+        return Interrupted.exit_status
     print(run.run_dir)
     return 0
 

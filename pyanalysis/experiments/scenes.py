@@ -10,17 +10,21 @@ physics with a preset's numerics; :func:`measure_scenes` measures the runs
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import shutil
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from tqdm import tqdm
 
-from pyanalysis.errors import ParameterError, check_choice
+from pyanalysis.campaign.lock import campaign_lock
+from pyanalysis.campaign.signals import interrupt_on_signals
+from pyanalysis.errors import ParameterError, check_choice, check_integer
 from pyanalysis.foam.case import make_case, read_parameters
 from pyanalysis.foam.environment import PROJECT_DIR
+from pyanalysis.foam.executors import LocalExecutor
 from pyanalysis.foam.presets import preset_parameters
 from pyanalysis.foam.runner import Run, clean_case, run_case
 from pyanalysis.measures.scene import SceneMeasures, measure_scene
@@ -63,15 +67,38 @@ def run_scene(name: str, test: bool = False, processes: int = 1,
 
     Raises
     ------
+    ParameterError
+        For an unknown scene or more ranks than the cores here, before
+        anything is cleaned.
+    FolderBusy
+        If another scene run of ``name`` is going on (it holds the scene's folder).
+    Interrupted
+        On SIGINT or SIGTERM, once the run's processes are stopped.
     pyanalysis.foam.CaseFailed
         With OpenFOAM's message, if a step fails.
     """
     case = scene_dir(name)
     params = read_parameters(case)
-    if not test:
-        # Allrun continues from the latest time: a new run must start clean.
-        clean_case(case)
-    end_time = (TEST_PERIODS * params.period) if test else params.end_time
+    LocalExecutor().check(check_integer("processes", processes, 1))
+    with _holding(case):
+        if not test:
+            # Allrun continues from the latest time: a new run must start clean.
+            clean_case(case)
+        return _run_scene(case, name, params.period * TEST_PERIODS if test else params.end_time,
+                          test, processes, progress)
+
+
+@contextlib.contextmanager
+def _holding(case: Path) -> Iterator[None]:
+    """One run of a scene at a time (the campaigns' lock on its folder), stopped by SIGINT
+    or SIGTERM (:func:`pyanalysis.campaign.signals.interrupt_on_signals`)."""
+    with campaign_lock(case, "scene", "a run of this scene"), interrupt_on_signals():
+        yield
+
+
+def _run_scene(case: Path, name: str, end_time: float, test: bool, processes: int,
+               progress: bool) -> Run:
+    """:func:`run_scene`'s run, with its progress bar or log lines."""
     started = time.perf_counter()
     reported = 0
     with tqdm(total=round(end_time, 3), desc=name, unit="t", disable=not progress,
@@ -106,18 +133,24 @@ def run_preset_scene(scene: str, preset: str, processes: int = 1) -> Run:
 
     Raises
     ------
+    FolderBusy
+        If another run of the scene is going on.
+    Interrupted
+        On SIGINT or SIGTERM, once the run's processes are stopped.
     pyanalysis.foam.CaseFailed
         With the solver's message, if a step fails.
     """
     physics = read_parameters(scene_dir(scene))
     numerics = preset_parameters(preset, physics.L, physics.H)
+    LocalExecutor().check(check_integer("processes", processes, 1))
     case = scene_dir(scene) / preset
-    if case.exists():
-        shutil.rmtree(case)
-    make_case(case, **(physics.entries() | numerics))
-    logger.info("running %s with preset %s (%d x %d cells) in %s", scene, preset,
-                numerics["nx"], numerics["nz"], case)
-    return run_case(case, processes=processes)
+    with _holding(scene_dir(scene)):
+        if case.exists():
+            shutil.rmtree(case)
+        make_case(case, **(physics.entries() | numerics))
+        logger.info("running %s with preset %s (%d x %d cells) in %s", scene, preset,
+                    numerics["nx"], numerics["nz"], case)
+        return run_case(case, processes=processes)
 
 
 def measure_scenes(names: Sequence[str], test: bool = False,

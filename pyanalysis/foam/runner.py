@@ -298,11 +298,24 @@ def _follow(case: Path, run_dir: Path, execution: Execution,
             poll: float) -> int:
     """Allrun's exit status, once ``execution`` has ended; cancel it on ``stop`` or past
     ``limits`` (wall seconds, CPU seconds)."""
+    try:
+        return _wait(case, run_dir, execution, limits, progress, stop, poll)
+    except (Interrupted, KeyboardInterrupt):
+        # Asked to stop (``stop``, or a signal's handler in this thread): the run
+        # is in a session of its own, which the terminal's Ctrl-C does not reach.
+        execution.cancel()
+        raise
+
+
+def _wait(case: Path, run_dir: Path, execution: Execution,
+          limits: tuple[float | None, float | None],
+          progress: Callable[[float], None] | None, stop: threading.Event | None,
+          poll: float) -> int:
+    """:func:`_follow`'s loop: the exit status; Interrupted on ``stop``."""
     timeout, cpu_limit = limits
     started = time.monotonic()
     while (code := execution.wait(poll)) is None:
         if stop is not None and stop.is_set():
-            execution.cancel()
             raise Interrupted(str(case))
         if timeout is not None and time.monotonic() - started > timeout:
             execution.cancel()

@@ -53,7 +53,7 @@ def test_a_second_campaign_in_the_same_folder_is_refused(tmp_path: Path) -> None
         time.sleep(0.1)
     second = sweep(*command[3:])
     assert second.returncode == 2
-    assert second.stderr.count("\n") == 1 and f"process {first.pid} is running" in second.stderr
+    assert second.stderr.count("\n") == 1 and f"in use by process {first.pid}" in second.stderr
     stdout, _ = first.communicate(timeout=300)
     assert first.returncode == 0, stdout
     cases = read_results(out)["cases"]

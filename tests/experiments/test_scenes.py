@@ -4,13 +4,20 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from pyanalysis.cli import main
-from pyanalysis.experiments.scenes import SCENES, run_scene
+from pyanalysis.experiments.scenes import SCENES, run_scene, scene_dir
+from pyanalysis.foam.environment import PROJECT_DIR
+from pyanalysis.foam.executors import PID_FILE
 from pyanalysis.reports.scene import FIGURES, write_report
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -67,3 +74,56 @@ def test_cli_rejects_bad_input_in_one_line(argv: list[str], capsys: pytest.Captu
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "out of range" in err
+
+
+def _start_scene_run() -> tuple[subprocess.Popen[str], int]:
+    """``scene run bouncing --test`` in a process group of its own, and its solver's group,
+    once the solver runs."""
+    proc = subprocess.Popen([sys.executable, "-m", "pyanalysis", "scene", "run", "bouncing",
+                             "--test"], cwd=PROJECT_DIR, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    case = scene_dir("bouncing")
+
+    def solver() -> int | None:
+        # The pid file of an earlier run may be left: its process is gone.
+        try:
+            pid = int((case / PID_FILE).read_text())
+            # Allrun -test works in the test folder
+            running = Path(f"/proc/{pid}/cwd").resolve() == (case / "test").resolve()
+        except (OSError, ValueError):
+            return None
+        return pid if running and (case / "test" / "log.vibratedBedFoam").is_file() else None
+
+    deadline = time.monotonic() + 60
+    while (pid := solver()) is None:
+        assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
+        time.sleep(0.05)
+    return proc, pid
+
+
+@pytest.mark.solver
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_stopped_scene_run_stops_its_solver_and_says_so(sig: signal.Signals) -> None:
+    """Before: the solver ran on (its own session); SIGINT printed a traceback, SIGTERM
+    exited 143 without a word."""
+    proc, solver = _start_scene_run()
+    os.killpg(proc.pid, sig)  # as a terminal's Ctrl-C does, to the whole foreground group
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "interrupted" in stdout and "run again" in stdout
+    assert "Traceback" not in stderr
+    with pytest.raises(ProcessLookupError):
+        os.killpg(solver, 0)
+
+
+@pytest.mark.solver
+def test_a_second_run_of_a_scene_is_refused_and_the_first_finishes(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """Before: the second's clean-up deleted the first's case under its solver."""
+    proc, _ = _start_scene_run()
+    assert main(["scene", "run", "bouncing", "--test"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"in use by process {proc.pid}" in err
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    assert stdout.strip() == str(scene_dir("bouncing") / "test")
