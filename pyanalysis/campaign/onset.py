@@ -108,6 +108,7 @@ def run_onset_search(fixed: Mapping[str, Any], seed: Seed | None, low: float, hi
     plan_cases({"Gamma": [low, high]}, fixed, seed, max_cells=max_cells)
     executor = executor or LocalExecutor()
     executor.check(check_integer("processes", processes, 1))
+    executor.check_workers(workers)
     out = jsonout.output_folder(check_case_path(out, "out"), "out")
     rows: dict[str, Any] = {}
     interrupted = False

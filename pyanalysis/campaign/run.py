@@ -212,6 +212,7 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     if workers is None:
         workers = max(1, len(specs)) if executor.queued else 1
     workers = check_integer("workers", workers, 1)
+    executor.check_workers(workers)
     params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells)))
     out = output_folder(check_case_path(out, "out"), "out").resolve()
     # After every check of the input: a bad request is named as such, built or not.

@@ -80,6 +80,15 @@ class Executor(Protocol):
         """
         ...
 
+    def check_workers(self, workers: int) -> None:
+        """Refuse, before anything is written, ``workers`` runs at once that would only share cores.
+
+        Raises
+        ------
+        ParameterError
+        """
+        ...
+
     def start(self, case: Path, argv: Sequence[str], stderr: Path,
               processes: int) -> Execution:
         """Start ``argv`` (on ``processes`` ranks) in the folder ``case``, its standard error to ``stderr``.
@@ -177,6 +186,12 @@ class LocalExecutor:
         if processes > self.slots:
             raise ParameterError("processes", processes, f"at most {self.slots}",
                                  "the cores that one case may use here")
+
+    def check_workers(self, workers: int) -> None:
+        if workers > self.slots:
+            raise ParameterError("workers", workers, f"at most {self.slots}",
+                                 "the cores here, one a run; a batch queue "
+                                 "(--executor slurm) takes more")
 
     def start(self, case: Path, argv: Sequence[str], stderr: Path,
               processes: int) -> _LocalExecution:

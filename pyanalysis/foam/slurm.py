@@ -523,6 +523,9 @@ class SlurmExecutor:
                                  "options that sbatch accepts here", _message(result))
         self._checked.add(processes)
 
+    def check_workers(self, workers: int) -> None:
+        """Any number: the jobs wait in the queue for their nodes."""
+
     def _alive_in(self, case: Path, refresh: bool = False) -> list[str]:
         """Ids of this user's queued or running jobs in folder ``case``, newest last."""
         _, jobs = self.queue.jobs(refresh)

@@ -180,6 +180,30 @@ def test_more_ranks_than_cores_are_refused_first(tmp_path: Path,
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.parametrize("command", [SWEEP, ["onset", "--range", "1:1.2"],
+                                     ["study", "run", "--scenes", "bouncing"]],
+                         ids=["sweep", "onset", "study"])
+def test_more_workers_than_cores_are_refused_first(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str],
+                                                   command: list[str]) -> None:
+    """Before: study run --workers 99 started 38 solvers at once on 2 cores."""
+    cores = len(os.sched_getaffinity(0))
+    refused(command + ["--workers", str(cores + 1), "--out", str(tmp_path / "o")], capsys,
+            "workers", f"at most {cores}")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_batch_queue_takes_more_workers_than_cores() -> None:
+    from pyanalysis.foam.executors import LocalExecutor
+    from pyanalysis.foam.slurm import SlurmExecutor
+
+    cores = len(os.sched_getaffinity(0))
+    SlurmExecutor().check_workers(cores + 1)
+    LocalExecutor().check_workers(cores)
+    with pytest.raises(ParameterError, match="workers"):
+        LocalExecutor().check_workers(cores + 1)
+
+
 @pytest.mark.parametrize(("command", "option", "value"), [
     (SWEEP, "--partition", "compute"),
     (SWEEP, "--time", "1:00:00"),
