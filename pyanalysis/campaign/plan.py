@@ -252,7 +252,7 @@ def check_size(specs: Sequence[CaseSpec], max_cases: int = MAX_CASES,
         if p.cells > max_cells:
             raise ParameterError("cells", p.cells, f"at most max_cells = {max_cells}",
                                  f"case {spec.name} would need about {p.cells * 1.25e-6:.3g} GB; "
-                                 "raise the limit on cells to run it")
+                                 "raise the limit on cells (--max-cells, max_cells=) to run it")
     return params
 
 

@@ -1,8 +1,9 @@
 """``python -m pyanalysis study``: the speed-accuracy study of the solver's numerics.
 
 ``study run --out DIR`` runs the study's cases (resuming those already done)
-and writes ``study.md``, ``study.json`` and ``pareto.png``; ``--finest 256``
-extends the mesh series, ``--scenes`` and ``--periods`` size it; the runs go
+and writes ``study.md``, ``study.json`` and ``pareto.png``, and exits 1 if a
+run failed; ``--finest 256`` extends the mesh series (with ``--max-cells``
+for meshes over the limit), ``--scenes`` and ``--periods`` size it; the runs go
 to this machine or, with ``--executor slurm``, one Slurm job each.  Provides
 :func:`add_parser`, the hook through which :mod:`pyanalysis.cli` assembles
 its command groups.
@@ -24,6 +25,8 @@ logger = logging.getLogger(__name__)
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``study`` command group and its subcommands."""
+    from pyanalysis.campaign.plan import MAX_CELLS
+
     study = subparsers.add_parser(
         "study",
         help="speed against accuracy: meshes, Courant limits, schemes, correctors, tolerance",
@@ -44,6 +47,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--workers", type=int, default=None,
                    help="runs at once (default 1; with --executor slurm every run queued "
                         "at once)")
+    p.add_argument("--max-cells", type=int, default=MAX_CELLS,
+                   help=f"refuse a run of more cells (default {MAX_CELLS})")
     add_executor_options(p)
     p.set_defaults(func=_cmd_run)
 
@@ -59,7 +64,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     plan = study_plan(tuple(args.scenes), mesh_series(args.coarsest, args.finest), args.middle)
     results, interrupted = run_study(args.out, plan, periods=args.periods,
                                      spin_up=args.spin_up, progress=sys.stderr.isatty(),
-                                     workers=args.workers, executor=executor)
+                                     workers=args.workers, executor=executor,
+                                     max_cells=args.max_cells)
     if interrupted:
         print("study interrupted: run again to resume")
         return 130
@@ -70,4 +76,5 @@ def _cmd_run(args: argparse.Namespace) -> int:
     failed = sum("failed" in r for r in results)
     print(f"{len(results)} runs, {failed} failed; Pareto front: "
           + "; ".join(f"{s}: {', '.join(a['pareto'])}" for s, a in analysis.items()))
-    return 0
+    # As a sweep's: a failed run is not a finished study.
+    return 1 if failed else 0

@@ -14,7 +14,7 @@ from typing import Any, TypedDict
 
 import numpy as np
 
-from pyanalysis.campaign.plan import CaseSpec
+from pyanalysis.campaign.plan import MAX_CELLS, CaseSpec
 from pyanalysis.campaign.run import run_campaign
 from pyanalysis.errors import ParameterError, check_positive
 from pyanalysis.experiments.scenes import scene_dir
@@ -74,7 +74,8 @@ def measure_run(run_dir: Path, spec: CaseSpec) -> RunMeasures:
 
 def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
               spin_up: float = 8.0, progress: bool = True, workers: int | None = None,
-              executor: Executor | None = None) -> tuple[list[dict[str, Any]], bool]:
+              executor: Executor | None = None,
+              max_cells: int = MAX_CELLS) -> tuple[list[dict[str, Any]], bool]:
     """Run (or reuse) every case of ``plan`` under ``out`` and measure it.
 
     Parameters
@@ -93,6 +94,8 @@ def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
         Runs at once (:func:`~pyanalysis.campaign.run.run_campaign`'s default).
     executor : Executor, optional
         Where the runs go; this machine by default.
+    max_cells : int
+        Refuse a run of more cells (:func:`~pyanalysis.campaign.plan.check_size`).
 
     Returns
     -------
@@ -115,7 +118,7 @@ def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
                           physics | run.numerics | window) for run in runs]
         summary = run_campaign(specs, Path(out) / scene, measure_run, workers=workers,
                                executor=executor, progress=progress,
-                               description={"study": scene})
+                               description={"study": scene}, max_cells=max_cells)
         for run in runs:
             row = summary.rows[run.name]
             record: dict[str, Any] = {"scene": scene, "name": run.name, "group": run.group,
