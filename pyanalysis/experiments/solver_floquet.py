@@ -32,7 +32,7 @@ from __future__ import annotations
 import logging
 import math
 import shutil
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -42,12 +42,19 @@ from numpy.typing import NDArray
 from scipy.sparse.linalg import LinearOperator, eigs
 
 from pyanalysis import jsonout
-from pyanalysis.errors import ParameterError, check_choice, check_integer, check_positive
-from pyanalysis.foam.case import make_case, read_parameters
+from pyanalysis.errors import (
+    ParameterError,
+    check_choice,
+    check_in_range,
+    check_integer,
+    check_positive,
+)
+from pyanalysis.foam.case import check_case_path, make_case, read_parameters, template_parameters
 from pyanalysis.foam.fields import list_times, read_field, write_internal_field
 from pyanalysis.foam.runner import run_case
+from pyanalysis.jsonout import output_folder
 
-__all__ = ["SYMMETRIES", "SolverFloquet", "solver_floquet"]
+__all__ = ["SYMMETRIES", "SolverFloquet", "ordered_multipliers", "solver_floquet"]
 
 logger = logging.getLogger(__name__)
 
@@ -98,6 +105,20 @@ def _mirror(nx: int, nz: int) -> Callable[[Array], Array]:
     return mirror
 
 
+def ordered_multipliers(values: Iterable[complex]) -> tuple[complex, ...]:
+    """Eigenvalues of a real map by decreasing modulus, a complex pair once, as ``a + bi``, b > 0.
+
+    ARPACK may return one member of a pair, either one: the map is real, so
+    its conjugate is a multiplier too.
+    """
+    ordered: list[complex] = []
+    for mu in sorted((complex(v) for v in values), key=lambda v: (-abs(v), -abs(v.imag))):
+        mu = complex(mu.real, abs(mu.imag))
+        if not any(abs(m - mu) <= 1e-6 * abs(mu) for m in ordered):
+            ordered.append(mu)
+    return tuple(ordered)
+
+
 def _state(case: Path, time_name: str, sound: float) -> Array:
     rho = read_field(case, time_name, "rho")
     velocity = read_field(case, time_name, "U")
@@ -131,12 +152,53 @@ def solver_floquet(out: str | Path, parameters: Mapping[str, Any], settle_period
         about 1e-5.
     progress : callable, optional
         Called with the number of products so far and the last one's norm.
+
+    Returns
+    -------
+    SolverFloquet
+
+    Raises
+    ------
+    ParameterError
+        Before any run: for a parameter out of range, ``count`` above the
+        state's size 3 nx nz less two (ARPACK's limit), ``out`` that is not a
+        folder that can be written, or one that holds the settled run of
+        other parameters.
+
+    Notes
+    -----
+    A call stopped (Ctrl-C, SIGTERM) stops its run; a call again into the
+    same ``out`` continues the settling run from its last whole write (or
+    takes it as it is, if it ended) and does the periods after it again.
     """
     symmetry = check_choice("symmetry", symmetry, SYMMETRIES)
     count = check_integer("count", count, 1)
     epsilon = check_positive("epsilon", epsilon)
-    out = Path(out)
+    settle_periods = check_positive("settle_periods", settle_periods)
+    tolerance = check_in_range("tolerance", tolerance, 0.0, 1.0, low_inclusive=True,
+                               reason="ARPACK's relative accuracy; 0 is the machine's")
+    out = check_case_path(out, "out")
     base_params = dict(parameters) | _CONVERGED
+    settle = base_params | {"periods": settle_periods, "averageFrom": 0,
+                            "writeEvery": settle_periods}
+    template = template_parameters().replace(**settle)
+    if template.periodic and symmetry != "none":
+        raise ParameterError("symmetry", symmetry, "none for cyclic sides",
+                             "a periodic box has no mirror plane at x = L/2 of its own")
+    if template.three_d:
+        raise ParameterError("box", "threeD", "twoD")
+    n = 3 * template.nx * template.nz
+    if count > n - 2:
+        raise ParameterError("count", count, f"1 <= count <= {n - 2}",
+                             "ARPACK finds at most the state's size (3 nx nz) less two")
+    out = output_folder(out, "out")
+    if (out / "settled").exists():
+        if read_parameters(out / "settled") != template:
+            raise ParameterError("out", str(out), "a new folder, or one of a call with the "
+                                 "same parameters", f"{out / 'settled'} settles other ones")
+        logger.info("continuing the settling run in %s", out / "settled")
+    else:
+        make_case(out / "settled", **settle)
 
     def fresh(name: str, periods: float, state: Array | None) -> Path:
         case = out / name
@@ -156,13 +218,6 @@ def solver_floquet(out: str | Path, parameters: Mapping[str, Any], settle_period
             write_internal_field(made, "U", np.column_stack([ux, np.zeros_like(ux), uz]) * sound)
         return made
 
-    template = read_parameters(make_case(out / "settled", **(base_params | {
-        "periods": settle_periods, "averageFrom": 0, "writeEvery": settle_periods})))
-    if template.periodic and symmetry != "none":
-        raise ParameterError("symmetry", symmetry, "none for cyclic sides",
-                             "a periodic box has no mirror plane at x = L/2 of its own")
-    if template.three_d:
-        raise ParameterError("box", "threeD", "twoD")
     nx, nz = template.nx, template.nz
     sound = math.sqrt(template.T)
     mirror = _mirror(nx, nz)
@@ -175,7 +230,7 @@ def solver_floquet(out: str | Path, parameters: Mapping[str, Any], settle_period
         def project(v: Array) -> Array:
             return 0.5 * (v + sign * mirror(v))
 
-    run_case(out / "settled")
+    run_case(out / "settled", resume=True)
     settled = _state(out / "settled", list_times(out / "settled")[-1], sound)
     period_runs = {"done": 0}
 
@@ -203,10 +258,7 @@ def solver_floquet(out: str | Path, parameters: Mapping[str, Any], settle_period
     values = eigs(LinearOperator((n, n), matvec=product, dtype=float), k=count, which="LM",
                   tol=tolerance, v0=start, ncv=min(n - 1, max(2 * count + 1, 12)),
                   return_eigenvectors=False)
-    ordered: list[complex] = []
-    for mu in sorted((complex(v) for v in values), key=lambda v: (-abs(v), -v.imag)):
-        if not any(abs(m - mu.conjugate()) <= 1e-6 * abs(mu) for m in ordered):
-            ordered.append(mu)
+    ordered = ordered_multipliers(values)
     kinds = tuple(("complex" if abs(mu.imag) > 1e-6 * abs(mu) else
                    "real positive" if mu.real > 0 else "real negative") for mu in ordered)
     result = SolverFloquet(tuple(ordered), tuple(math.log(abs(mu)) / (2 * math.pi)
