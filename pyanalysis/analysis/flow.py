@@ -117,7 +117,8 @@ def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
     ------
     ParameterError
         If fewer than 16 samples or less than one period of the tone lie
-        after ``t_start``, or the signal is constant.
+        after ``t_start``, the signal is constant, or a time or value is not
+        finite.
 
     Notes
     -----
@@ -136,6 +137,10 @@ def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
         raise ParameterError("signal", y_all.shape, f"one value per time, shape {t_all.shape}")
     t_start = check_finite("t_start", t_start)
     omega_drive = check_positive("omega_drive", omega_drive)
+    finite = np.isfinite(t_all) & np.isfinite(y_all)
+    if not np.all(finite):
+        raise ParameterError("signal", f"{int((~finite).sum())} of {finite.size} samples "
+                             "not finite", "finite times and values")
     keep = t_all >= t_start
     time, y = t_all[keep], y_all[keep]
     if time.size < 16:

@@ -137,8 +137,20 @@ def read_probes(case: str | Path, field: str, function_object: str = "probes") -
     TimeSeries
         ``values`` of shape ``(n, probes)`` for a scalar field and
         ``(n, probes, 3)`` for a vector field.
+
+    Raises
+    ------
+    FileNotFoundError, TableError
+        As :func:`read_table`; TableError too for a sample that is not
+        finite, with their count and the first row.
     """
     table, header = read_table(case, function_object, field)
+    bad = ~np.all(np.isfinite(table), axis=1)
+    if np.any(bad):
+        # A probe samples a field that the solver keeps finite: the file is not what it was.
+        raise TableError(f"{function_object}/*/{field} under {Path(case) / 'postProcessing'}: "
+                         f"{int(bad.sum())} of {len(table)} samples are not finite (NaN or inf), "
+                         f"the first in row {int(np.argmax(bad)) + 1}")
     locations = np.array([[float(x) for x in NUMBER.findall(line.split("(", 1)[1])]
                           for line in header if line.startswith("# Probe ") and "(" in line])
     n_probes = len({tuple(loc) for loc in locations}) if len(locations) else table.shape[1] - 1

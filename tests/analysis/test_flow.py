@@ -80,6 +80,13 @@ def test_tone_of_a_square_wave_is_its_fundamental() -> None:
     assert tone.phase == pytest.approx(0.0, abs=1e-2)
 
 
+def test_a_signal_of_nans_is_named_as_such() -> None:
+    """Before: an all-NaN signal was "too slow for the record"."""
+    t = np.linspace(0.0, 20 * math.pi, 400)
+    with pytest.raises(ParameterError, match="400 of 400 samples not finite"):
+        dominant_tone(t, np.full_like(t, np.nan))
+
+
 def test_tone_ignores_the_spin_up() -> None:
     t = np.linspace(0, 60 * math.pi, 6000)
     y = np.where(t < 20 * math.pi, 10 * np.sin(0.3 * t), np.cos(t))

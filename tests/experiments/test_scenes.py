@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -14,6 +15,7 @@ from typing import Any
 
 import pytest
 
+import pyanalysis.experiments.scenes as scenes
 from pyanalysis.cli import main
 from pyanalysis.experiments.scenes import SCENES, run_scene, scene_dir
 from pyanalysis.foam.environment import PROJECT_DIR
@@ -127,3 +129,20 @@ def test_a_second_run_of_a_scene_is_refused_and_the_first_finishes(
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 0, stderr
     assert stdout.strip() == str(scene_dir("bouncing") / "test")
+
+
+@pytest.mark.solver
+def test_a_report_on_probes_of_nans_names_them(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    """Before: "the tone is too slow for the record"."""
+    if not (scene_dir("bouncing") / "test" / "postProcessing").is_dir():
+        run_scene("bouncing", test=True, progress=False)
+    shutil.copytree(scene_dir("bouncing") / "test", tmp_path / "bouncing" / "test")
+    for probe in (tmp_path / "bouncing" / "test" / "postProcessing" / "probes").glob("*/U"):
+        lines = probe.read_text().splitlines()
+        probe.write_text("\n".join(line if line.startswith("#") else
+                                   line.split()[0] + " (nan nan nan)" * 3 for line in lines))
+    monkeypatch.setattr(scenes, "scene_dir", lambda name: tmp_path / name)
+    assert main(["scene", "report", "--test", "--out", str(tmp_path / "report"), "bouncing"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "are not finite" in err and "probes/*/U" in err
