@@ -13,7 +13,7 @@ from __future__ import annotations
 import itertools
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, TypedDict
 
@@ -36,6 +36,7 @@ __all__ = [
     "case_settings",
     "case_parameters",
     "check_size",
+    "check_seed",
     "plan_cases",
 ]
 
@@ -204,10 +205,16 @@ def case_settings(*, preset: str | None = None, periods: float | None = None,
     Raises
     ------
     ParameterError
-        If ``settings`` sets what ``mesh`` or ``periods`` sets: one of the
-        two would be dropped.
+        For a mesh other than two integers; if ``settings`` sets what
+        ``mesh`` or ``periods`` sets: one of the two would be dropped.
     """
     explicit = dict(settings or {})
+    if mesh is not None and (isinstance(mesh, str) or not isinstance(mesh, Sequence)
+                             or len(mesh) != 2):
+        raise ParameterError("mesh", mesh, "(nx, nz), two integers",
+                             "parse_mesh reads 'NXxNZ'" if isinstance(mesh, str) else "")
+    if mesh is not None:
+        mesh = (check_integer("nx", mesh[0], 1), check_integer("nz", mesh[1], 1))
     for name, given, by in (("nx", mesh, "the mesh"), ("nz", mesh, "the mesh"),
                             ("periods", periods, "the run length")):
         if given is not None and name in explicit:
@@ -256,6 +263,13 @@ def check_size(specs: Sequence[CaseSpec], max_cases: int = MAX_CASES,
     return params
 
 
+def check_seed(seed: Any) -> Seed | None:
+    """``seed`` after checking it is a :class:`~pyanalysis.analysis.seeding.Seed` or None."""
+    if seed is not None and not isinstance(seed, Seed):
+        raise ParameterError("seed", seed, "a Seed (pyanalysis.analysis.seeding) or None")
+    return seed
+
+
 def plan_cases(varied: Mapping[str, Sequence[Any]], fixed: Mapping[str, Any] | None = None,
                seed: Seed | None = None, *, max_cases: int = MAX_CASES,
                max_cells: int = MAX_CELLS) -> list[CaseSpec]:
@@ -283,6 +297,11 @@ def plan_cases(varied: Mapping[str, Sequence[Any]], fixed: Mapping[str, Any] | N
         if any case's parameters are out of range (checked against the
         template's values for the rest), or if the plan exceeds the limits.
     """
+    check_seed(seed)
+    for name, values in varied.items():
+        if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Iterable):
+            raise ParameterError(name, values, "a list of values, e.g. [1.0, 1.1]")
+    varied = {name: list(values) for name, values in varied.items()}
     fixed = dict(fixed or {})
     both = set(varied) & set(fixed)
     if both:

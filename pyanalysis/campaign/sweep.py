@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from pyanalysis.analysis.seeding import Seed
-from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, plan_cases
+from pyanalysis.campaign.plan import MAX_CASES, MAX_CELLS, check_seed, plan_cases
 from pyanalysis.campaign.run import CampaignSummary, run_campaign
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam.executors import Executor
@@ -51,8 +51,9 @@ def check_sweep(fixed: Mapping[str, Any], sides: Iterable[Any], seed: Seed | Non
     ParameterError
         For a box other than 2D (the stream function and the probe line read
         a 2D box), or a mode seed of odd ``m`` with cyclic sides (cos(m pi x/L)
-        fits a periodic box only for even m).
+        fits a periodic box only for even m); for a seed that is not a Seed.
     """
+    check_seed(seed)
     for box in (fixed.get("box", "twoD"), *boxes):
         if box != "twoD":
             raise ParameterError("box", box, "twoD",

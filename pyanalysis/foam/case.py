@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import os
 import re
 import shutil
 import threading
@@ -51,9 +52,12 @@ def check_case_path(path: str | Path, name: str = "case") -> Path:
     Raises
     ------
     ParameterError
-        For an empty path or one with white space, which RunFunctions and
-        the dictionaries' ``#include "$FOAM_CASE/..."`` split into words.
+        For what is not a path, an empty path or one with white space, which
+        RunFunctions and the dictionaries' ``#include "$FOAM_CASE/..."``
+        split into words.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ParameterError(name, path, "a folder path (str or Path)")
     text = str(path)
     if not text:
         raise ParameterError(name, text, "a folder path", "an empty path")
@@ -186,7 +190,8 @@ def make_case(dest: str | Path, template: str | Path = TEMPLATE_DIR,
     ParameterError
         Before anything is written, if a parameter or their combination is out
         of range (the template's values fill in what is not given), or if
-        ``dest`` is a path that OpenFOAM cannot run a case in.
+        ``dest`` is not a path, is under a file, or is a path that OpenFOAM
+        cannot run a case in.
     SetupError
         If the template is not there, naming the path and ``VB_TEMPLATE_DIR``.
     FileExistsError
@@ -196,6 +201,9 @@ def make_case(dest: str | Path, template: str | Path = TEMPLATE_DIR,
     checked = read_parameters(template).replace(**params)
     if dest.exists():
         raise FileExistsError(f"case {dest} exists already")
+    under = next((p for p in dest.absolute().parents if p.exists()), None)
+    if under is not None and not under.is_dir():
+        raise ParameterError("case", str(dest), "a path under a folder", f"{under} is a file")
 
     shutil.copytree(template, dest, ignore=shutil.ignore_patterns(
         "test", "log.*", "postProcessing", "processor*", "polyMesh", "[1-9]*", "0", "*.foam"))

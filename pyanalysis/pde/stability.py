@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from typing import Literal, get_args
 
@@ -139,8 +139,11 @@ def pde_stability(params: BedParameters, modes: Sequence[int], L: float = 10.0,
     tolerance : float
         Periodicity of a base state computed here.
     """
+    if isinstance(modes, (str, bytes)) or not isinstance(modes, Iterable):
+        raise ParameterError("modes", modes, "a sequence of mode numbers m >= 1, e.g. [1, 2]")
+    modes = list(modes)
     if not modes:
-        raise ParameterError("modes", list(modes), "one or more mode numbers")
+        raise ParameterError("modes", modes, "one or more mode numbers")
     ks = [(check_integer("m", m, 1), wavenumber(m, L, sides)) for m in modes]
     grid = grid or Grid.resolving(params)
     if base is None:

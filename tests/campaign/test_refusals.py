@@ -13,6 +13,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from pyanalysis.analysis.onset_search import OnsetSearch
 from pyanalysis.campaign import MAX_CASES, MAX_CELLS, case_settings, plan_cases, read_results
 from pyanalysis.campaign.onset import growth_exponent
 from pyanalysis.campaign.plan import parse_values, run_length
+from pyanalysis.campaign.sweep import run_sweep
 from pyanalysis.cli import main
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import check_parameters
@@ -191,6 +193,23 @@ def test_more_workers_than_cores_are_refused_first(tmp_path: Path,
     refused(command + ["--workers", str(cores + 1), "--out", str(tmp_path / "o")], capsys,
             "workers", f"at most {cores}")
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(("call", "name"), [
+    (lambda: case_settings(mesh="16x16"), "mesh"),
+    (lambda: case_settings(mesh=(8, 8, 8)), "mesh"),
+    (lambda: case_settings(mesh=(8, 8.5)), "nz"),
+    (lambda: run_sweep({"Gamma": 1.0}, "unused"), "Gamma"),
+    (lambda: run_sweep({"Gamma": [1.0]}, "unused", seed="rho"), "seed"),
+    (lambda: plan_cases({"Gamma": [1.0]}, seed="rho"), "seed"),
+], ids=["mesh a string", "mesh of three", "nz not an integer", "values a number", "seed a word",
+        "plan seed a word"])
+def test_python_calls_of_the_wrong_type_are_named(call: Any, name: str) -> None:
+    """Before: mesh="16x16" gave nx='1', nz='6'; (8, 8, 8) dropped a value; a number of
+    values raised "object of type 'float' has no len()"; seed="rho" AttributeError."""
+    with pytest.raises(ParameterError) as error:
+        call()
+    assert error.value.name == name
 
 
 def test_a_batch_queue_takes_more_workers_than_cores() -> None:

@@ -60,6 +60,14 @@ def test_bad_parameters_fail_before_anything_is_written(tmp_path: Path, params: 
     assert not (tmp_path / "c").exists()
 
 
+@pytest.mark.parametrize("dest", [None, 123, "/etc/passwd/x"], ids=["None", "int", "under a file"])
+def test_a_case_path_that_is_not_one_is_named(dest: object) -> None:
+    """Before: TypeError for None and 123, NotADirectoryError under a file."""
+    with pytest.raises(ParameterError, match="case = ") as error:
+        make_case(dest)  # type: ignore[arg-type]
+    assert error.value.name == "case" and error.value.value in (dest, str(dest))
+
+
 def test_existing_case_is_not_overwritten(tmp_path: Path) -> None:
     make_case(tmp_path / "c")
     with pytest.raises(FileExistsError):

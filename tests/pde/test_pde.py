@@ -20,7 +20,7 @@ from pyanalysis.pde.floquet import PeriodMap, floquet_modes, linear_size
 from pyanalysis.pde.maps import column
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.scheme import march
-from pyanalysis.pde.stability import settled_state
+from pyanalysis.pde.stability import pde_stability, settled_state
 
 
 def recorded_period(params: BedParameters, grid: Grid, y: np.ndarray) -> BaseState:
@@ -198,3 +198,9 @@ def test_a_map_point_that_grows_on_a_coarse_grid_is_decided_on_the_resolving_gri
     direct = column(bed, "H", 10.0, [1.2], [1], 10.0, "slip", 1.0)[0]
     assert point["grid"] == [resolving.nz, resolving.steps]
     assert point["coarse_largest"] > 0 > point["largest"] == direct["largest"]
+
+
+def test_modes_that_are_not_a_sequence_are_named() -> None:
+    """Before: pde_stability(B, 1, L=10) raised TypeError."""
+    with pytest.raises(ParameterError, match="modes = 1 is out of range"):
+        pde_stability(BedParameters(gamma=0.9), 1, L=10)  # type: ignore[arg-type]
