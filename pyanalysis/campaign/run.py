@@ -190,8 +190,8 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     ------
     ParameterError
         Before anything is written: for a case out of range, a plan over the
-        limits, cases that the executor cannot run (more MPI ranks than the
-        cores here, options that sbatch refuses), or an output folder
+        limits, cases that the executor cannot run (more MPI ranks or
+        workers than the cores here, options that sbatch refuses), or an output folder
         that cannot be used.
     FolderBusy
         If another campaign holds the output folder.
