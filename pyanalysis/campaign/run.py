@@ -16,6 +16,7 @@ making it leaves nothing that a rerun would take for the case.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import shutil
 import sys
@@ -305,8 +306,8 @@ class _Campaign:
         total = sum(ends.values())
         finished_time = 0.0
 
-        signals = interrupt_on_signals()
-        signals.__enter__()
+        signals = contextlib.ExitStack()  # SIGINT, SIGTERM: Interrupted, until the end
+        signals.enter_context(interrupt_on_signals())
         pool = ThreadPoolExecutor(max_workers=self.workers)
         bar = tqdm(total=round(total, 3), unit="t", disable=not progress, dynamic_ncols=True,
                    bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
@@ -338,7 +339,7 @@ class _Campaign:
             self.stop.set()
             pool.shutdown(wait=True, cancel_futures=True)
             bar.close()
-            signals.__exit__(None, None, None)
+            signals.close()
             write_results(self.out, self.table)
         summary.wall_time = time.perf_counter() - started
         summary.rows = {s.name: self.table["cases"].get(s.name) for s in self.specs}
