@@ -34,8 +34,12 @@ _guard = threading.Lock()
 
 
 @contextlib.contextmanager
-def campaign_lock(out: Path) -> Iterator[None]:
+def campaign_lock(out: Path, name: str = "out", what: str = "a campaign") -> Iterator[None]:
     """Hold the lock of campaign folder ``out`` (an existing folder) while in the block.
+
+    ``name`` and ``what`` word the refusal: the parameter that names the
+    folder, and what its holder runs there (a scene run holds its scene's
+    folder the same way).
 
     Raises
     ------
@@ -56,7 +60,7 @@ def campaign_lock(out: Path) -> Iterator[None]:
                     holder = (key / LOCK_FILE).read_text(errors="replace").strip()
                 except OSError:
                     holder = ""
-                raise FolderBusy(str(out), holder or "another process") from None
+                raise FolderBusy(str(out), holder or "another process", name, what) from None
             try:
                 jsonout.write_text(key / LOCK_FILE, f"{os.getpid()}\n")
             except WriteFailed as exc:

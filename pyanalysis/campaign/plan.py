@@ -15,7 +15,7 @@ from __future__ import annotations
 import itertools
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, TypedDict
 
@@ -40,6 +40,7 @@ __all__ = [
     "case_settings",
     "case_parameters",
     "check_size",
+    "check_seed",
     "plan_cases",
 ]
 
@@ -221,10 +222,16 @@ def case_settings(*, preset: str | None = None, periods: float | None = None,
     Raises
     ------
     ParameterError
-        If ``settings`` sets what ``mesh`` or ``periods`` sets: one of the
-        two would be dropped.
+        For a mesh other than two integers; if ``settings`` sets what
+        ``mesh`` or ``periods`` sets: one of the two would be dropped.
     """
     explicit = dict(settings or {})
+    if mesh is not None and (isinstance(mesh, str) or not isinstance(mesh, Sequence)
+                             or len(mesh) != 2):
+        raise ParameterError("mesh", mesh, "(nx, nz), two integers",
+                             "parse_mesh reads 'NXxNZ'" if isinstance(mesh, str) else "")
+    if mesh is not None:
+        mesh = (check_integer("nx", mesh[0], 1), check_integer("nz", mesh[1], 1))
     for name, given, by in (("nx", mesh, "the mesh"), ("nz", mesh, "the mesh"),
                             ("periods", periods, "the run length")):
         if given is not None and name in explicit:
@@ -274,7 +281,7 @@ def check_size(specs: Sequence[CaseSpec], max_cases: int = MAX_CASES,
         if p.cells > max_cells:
             raise ParameterError("cells", p.cells, f"at most max_cells = {max_cells}",
                                  f"case {spec.name} would need about {p.cells * 1.25e-6:.3g} GB; "
-                                 "raise the limit on cells to run it")
+                                 "raise the limit on cells (--max-cells, max_cells=) to run it")
         writes = p.periods / p.writeEvery
         if writes > max_writes:
             raise ParameterError("writes", f"{writes:.6g}", f"at most max_writes = {max_writes}",
@@ -288,6 +295,13 @@ def check_size(specs: Sequence[CaseSpec], max_cases: int = MAX_CASES,
                                  f"for {p.periods:g} periods, each a row of every probe "
                                  "table; raise --max-samples to run it")
     return params
+
+
+def check_seed(seed: Any) -> Seed | None:
+    """``seed`` after checking it is a :class:`~pyanalysis.analysis.seeding.Seed` or None."""
+    if seed is not None and not isinstance(seed, Seed):
+        raise ParameterError("seed", seed, "a Seed (pyanalysis.analysis.seeding) or None")
+    return seed
 
 
 def plan_cases(varied: Mapping[str, Sequence[Any]], fixed: Mapping[str, Any] | None = None,
@@ -318,6 +332,11 @@ def plan_cases(varied: Mapping[str, Sequence[Any]], fixed: Mapping[str, Any] | N
         if any case's parameters are out of range (checked against the
         template's values for the rest), or if the plan exceeds the limits.
     """
+    check_seed(seed)
+    for name, values in varied.items():
+        if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Iterable):
+            raise ParameterError(name, values, "a list of values, e.g. [1.0, 1.1]")
+    varied = {name: list(values) for name, values in varied.items()}
     fixed = dict(fixed or {})
     both = set(varied) & set(fixed)
     if both:

@@ -16,12 +16,12 @@ making it leaves nothing that a rerun would take for the case.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import math
 import os
 import shutil
-import signal
 import sys
 import threading
 import time
@@ -46,6 +46,7 @@ from pyanalysis.campaign.results import (
     write_manifest,
     write_results,
 )
+from pyanalysis.campaign.signals import interrupt_on_signals
 from pyanalysis.errors import CaseFailed, Interrupted, ParameterError, WriteFailed, check_integer
 from pyanalysis.foam.case import check_case_path, make_case, read_parameters
 from pyanalysis.foam.environment import require_solver
@@ -294,8 +295,8 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     ------
     ParameterError
         Before anything is written: for a case out of range, a plan over the
-        limits, cases that the executor cannot run (more MPI ranks than the
-        cores here, options that sbatch refuses), or an output folder
+        limits, cases that the executor cannot run (more MPI ranks or
+        workers than the cores here, options that sbatch refuses), or an output folder
         that cannot be used.
     FolderBusy
         If another campaign holds the output folder.
@@ -316,6 +317,7 @@ def run_campaign(specs: Iterable[CaseSpec], out: str | Path, measure: Measure, *
     if workers is None:
         workers = max(1, len(specs)) if executor.queued else 1
     workers = check_integer("workers", workers, 1)
+    executor.check_workers(workers)
     params = dict(zip((s.name for s in specs), check_size(specs, max_cases, max_cells,
                                                                   max_writes, max_samples)))
     out = output_folder(check_case_path(out, "out"), "out").resolve()
@@ -420,12 +422,8 @@ class _Campaign:
         total = sum(ends.values())
         finished_time = 0.0
 
-        def on_signal(signum: int, frame: Any) -> None:
-            raise Interrupted(f"signal {signum}")
-
-        in_main = threading.current_thread() is threading.main_thread()
-        previous = ({s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-                    if in_main else {})
+        signals = contextlib.ExitStack()  # SIGINT, SIGTERM: Interrupted, until the end
+        signals.enter_context(interrupt_on_signals())
         pool = ThreadPoolExecutor(max_workers=self.workers)
         bar = tqdm(total=round(total, 3), unit="t", disable=not progress, dynamic_ncols=True,
                    bar_format="{desc} {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
@@ -457,8 +455,7 @@ class _Campaign:
             self.stop.set()
             pool.shutdown(wait=True, cancel_futures=True)
             bar.close()
-            for s, handler in previous.items():
-                signal.signal(s, handler)
+            signals.close()
             write_results(self.out, self.table)
         summary.wall_time = time.perf_counter() - started
         summary.rows = {s.name: self.table["cases"].get(s.name) for s in self.specs}

@@ -24,6 +24,7 @@ from pyanalysis.analysis.onset_search import OnsetSearch
 from pyanalysis.campaign import MAX_CASES, MAX_CELLS, case_settings, plan_cases, read_results
 from pyanalysis.campaign.onset import growth_exponent
 from pyanalysis.campaign.plan import parse_values, run_length
+from pyanalysis.campaign.sweep import run_sweep
 from pyanalysis.cli import main
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import check_parameters
@@ -181,6 +182,47 @@ def test_more_ranks_than_cores_are_refused_first(tmp_path: Path,
     refused(SWEEP + ["--np", str(cores + 1), "--out", str(tmp_path / "o")], capsys,
             "processes", f"at most {cores}")
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("command", [SWEEP, ["onset", "--range", "1:1.2"],
+                                     ["study", "run", "--scenes", "bouncing"]],
+                         ids=["sweep", "onset", "study"])
+def test_more_workers_than_cores_are_refused_first(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str],
+                                                   command: list[str]) -> None:
+    """Before: study run --workers 99 started 38 solvers at once on 2 cores."""
+    cores = len(os.sched_getaffinity(0))
+    refused(command + ["--workers", str(cores + 1), "--out", str(tmp_path / "o")], capsys,
+            "workers", f"at most {cores}")
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(("call", "name"), [
+    (lambda: case_settings(mesh="16x16"), "mesh"),
+    (lambda: case_settings(mesh=(8, 8, 8)), "mesh"),
+    (lambda: case_settings(mesh=(8, 8.5)), "nz"),
+    (lambda: run_sweep({"Gamma": 1.0}, "unused"), "Gamma"),
+    (lambda: run_sweep({"Gamma": [1.0]}, "unused", seed="rho"), "seed"),
+    (lambda: plan_cases({"Gamma": [1.0]}, seed="rho"), "seed"),
+], ids=["mesh a string", "mesh of three", "nz not an integer", "values a number", "seed a word",
+        "plan seed a word"])
+def test_python_calls_of_the_wrong_type_are_named(call: Any, name: str) -> None:
+    """Before: mesh="16x16" gave nx='1', nz='6'; (8, 8, 8) dropped a value; a number of
+    values raised "object of type 'float' has no len()"; seed="rho" AttributeError."""
+    with pytest.raises(ParameterError) as error:
+        call()
+    assert error.value.name == name
+
+
+def test_a_batch_queue_takes_more_workers_than_cores() -> None:
+    from pyanalysis.foam.executors import LocalExecutor
+    from pyanalysis.foam.slurm import SlurmExecutor
+
+    cores = len(os.sched_getaffinity(0))
+    SlurmExecutor().check_workers(cores + 1)
+    LocalExecutor().check_workers(cores)
+    with pytest.raises(ParameterError, match="workers"):
+        LocalExecutor().check_workers(cores + 1)
 
 
 @pytest.mark.parametrize(("command", "option", "value"), [
@@ -437,7 +479,7 @@ def test_the_python_api_names_what_is_not_its_input(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(("kwargs", "named"), [
     ({"count": 100}, "count <= 20"),                  # before: hundreds of solver runs
-    ({"count": 4, "parameters": {"nx": 1, "nz": 1}}, "count < 0"),  # before: ARPACK's ncv
+    ({"count": 4, "parameters": {"nx": 1, "nz": 1}}, "count <= 1"),  # before: ARPACK's ncv
     ({"settle_periods": float("nan")}, "settle_periods"),
     ({"tolerance": -1.0}, "tolerance"),
     ({"parameters": {"Gamma": -1.0}}, "Gamma"),       # before: refused only once made
