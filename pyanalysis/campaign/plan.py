@@ -345,6 +345,7 @@ def plan_cases(varied: Mapping[str, Sequence[Any]], fixed: Mapping[str, Any] | N
     for name, values in varied.items():
         if not values:
             raise ParameterError(name, list(values), "one value or more")
+    max_cases = check_integer("max_cases", max_cases, 1)
     if math.prod(len(v) for v in varied.values()) > max_cases:
         raise ParameterError("cases", math.prod(len(v) for v in varied.values()),
                              f"at most max_cases = {max_cases}",

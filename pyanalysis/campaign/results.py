@@ -68,6 +68,8 @@ def read_results(out: str | Path, keep_copy: bool = False) -> dict[str, Any]:
         If the table is not whole JSON (a file cut short by hand): deleting
         it rebuilds it from the case folders.
     """
+    if Path(out).exists() and not Path(out).is_dir():
+        raise ParameterError("out", str(out), "a campaign folder", "it is a file")
     path = Path(out) / RESULTS
     if not path.is_file():
         return {"cases": {}}

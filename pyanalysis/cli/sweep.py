@@ -274,7 +274,7 @@ def _onsets(args: argparse.Namespace, fixed: dict[str, Any], sides: list[Any],
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from pyanalysis.errors import check_integer
+    from pyanalysis.experiments.animation import check_frames
     from pyanalysis.experiments.sweep_report import gather
     from pyanalysis.jsonout import output_folder
     from pyanalysis.reports.sweep import write_report
@@ -284,7 +284,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     # Before the work: a report that cannot be written, or a bad animation, was
     # found only at the end (33 s), or only warned about
     output_folder(args.rundir, "RUNDIR")
-    check_integer("frames", args.frames, 1)
+    check_frames(args.frames)
     if args.animate:
         chosen = args.rundir / args.animate
         if not (chosen / "caseParameters").is_file():

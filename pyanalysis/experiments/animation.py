@@ -17,15 +17,28 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from pyanalysis.errors import check_integer
+from pyanalysis.errors import ParameterError, check_integer
 from pyanalysis.foam.case import read_parameters, write_parameters
 from pyanalysis.foam.fields import box_field, list_times, read_cells, time_value
 from pyanalysis.foam.parameters import CaseParameters
 from pyanalysis.foam.runner import run_case
 
-__all__ = ["PeriodFrames", "run_period"]
+__all__ = ["MAX_FRAMES", "PeriodFrames", "check_frames", "run_period"]
 
 logger = logging.getLogger(__name__)
+
+
+#: Frames of a film at most: each is a write of the period's run (200 play 25 s at 8 a second)
+MAX_FRAMES = 200
+
+
+def check_frames(frames: int) -> int:
+    """``frames`` after checking 2 <= frames <= :data:`MAX_FRAMES`."""
+    frames = check_integer("frames", frames, 2)
+    if frames > MAX_FRAMES:
+        raise ParameterError("frames", frames, f"2 <= frames <= {MAX_FRAMES}",
+                             "each frame is a write of the period's run")
+    return frames
 
 
 @dataclass(frozen=True)
@@ -57,7 +70,7 @@ def run_period(case: Path, work_root: Path, frames: int = 16) -> PeriodFrames:
     The case's last written state is copied to ``work_root/<case name>``
     (made anew) and run from there; the case itself is not touched.
     """
-    frames = check_integer("frames", frames, 2)
+    frames = check_frames(frames)
     work = work_root / case.name
     if work.exists():
         shutil.rmtree(work)

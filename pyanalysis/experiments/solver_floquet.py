@@ -175,6 +175,8 @@ def solver_floquet(out: str | Path, parameters: Mapping[str, Any], settle_period
     same ``out`` continues the settling run from its last whole write (or
     takes it as it is, if it ended) and does the periods after it again.
     """
+    if not isinstance(parameters, Mapping):
+        raise ParameterError("parameters", parameters, "a mapping of caseParameters entries")
     symmetry = check_choice("symmetry", symmetry, SYMMETRIES)
     count = check_integer("count", count, 1)
     if count > MAX_COUNT:

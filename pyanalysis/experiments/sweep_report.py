@@ -37,7 +37,7 @@ from pyanalysis.analysis.growth import signal_modes
 from pyanalysis.campaign.onset import ONSET_FILE
 from pyanalysis.campaign.results import RESULTS, manifest_path, read_results
 from pyanalysis.errors import CorruptData, ParameterError, check_integer, check_positive
-from pyanalysis.experiments.animation import PeriodFrames, run_period
+from pyanalysis.experiments.animation import PeriodFrames, check_frames, run_period
 from pyanalysis.pde.maps import MapPoint, compute_columns
 from pyanalysis.pde.params import BedParameters
 from pyanalysis.theory import ModelParameters, floquet_peak, onset, sigma_m
@@ -393,7 +393,7 @@ def gather(rundir: str | Path, animate: str | None = None, frames: int = 16,
         ``pde_fineness``, before any work.
     """
     rundir = Path(rundir)
-    frames = check_integer("frames", frames, 1)
+    frames = check_frames(frames)
     pde_fineness = check_positive("PDE fineness", pde_fineness)
     workers = check_integer("workers", workers, 1)
     cases, failed, onset_runs = collect(rundir)

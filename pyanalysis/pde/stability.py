@@ -147,6 +147,8 @@ def pde_stability(params: BedParameters, modes: Sequence[int], L: float = 10.0,
     tolerance : float
         Periodicity of a base state computed here.
     """
+    if not isinstance(params, BedParameters):
+        raise ParameterError("params", params, "a BedParameters (pyanalysis.pde.params)")
     if isinstance(modes, (str, bytes)) or not isinstance(modes, Iterable):
         raise ParameterError("modes", modes, "a sequence of mode numbers m >= 1, e.g. [1, 2]")
     modes = list(modes)
@@ -231,6 +233,8 @@ def pde_onset(params: BedParameters, modes: Sequence[int], low: float, high: flo
     if scan > MAX_SCAN:
         raise ParameterError("scan", scan, f"2 <= scan <= {MAX_SCAN}",
                              "each drive of the scan costs a base state")
+    if not isinstance(params, BedParameters):
+        raise ParameterError("params", params, "a BedParameters (pyanalysis.pde.params)")
     if not modes:
         raise ParameterError("modes", list(modes), "one or more mode numbers")
     for m in modes:

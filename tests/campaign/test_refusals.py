@@ -528,3 +528,26 @@ def test_scene_report_checks_its_out_before_measuring(tmp_path: Path,
     (tmp_path / "file").write_text("")
     refused(["scene", "report", "bouncing", "--out", str(tmp_path / "file")], capsys,
             "out", "it is a file")
+
+
+def test_the_python_api_names_what_the_second_probe_found(tmp_path: Path) -> None:
+    """Before: an empty table for a file, AttributeError, a limit of -1 named as a
+    case count, TypeError, and a film of 1e8 frames run until blockMesh failed."""
+    from pyanalysis.campaign import plan_cases
+    from pyanalysis.experiments.animation import check_frames
+    from pyanalysis.experiments.solver_floquet import solver_floquet
+    from pyanalysis.pde.stability import pde_stability
+
+    a_file = tmp_path / "f"
+    a_file.write_text("")
+    with pytest.raises(ParameterError, match="it is a file"):
+        read_results(a_file)
+    with pytest.raises(ParameterError, match="params"):
+        pde_stability({"gamma": 1.2}, [1])  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="max_cases = -1"):
+        plan_cases({"Gamma": [1.0]}, max_cases=-1)
+    with pytest.raises(ParameterError, match="parameters = None"):
+        solver_floquet(tmp_path / "o", None)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="frames <= 200"):
+        check_frames(100_000_000)
+    assert not (tmp_path / "o").exists()
