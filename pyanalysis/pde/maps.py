@@ -31,7 +31,6 @@ import ctypes
 import json
 import logging
 import math
-import multiprocessing
 import signal
 import threading
 import time
@@ -489,10 +488,8 @@ def _stopped_by_signals() -> Iterator[None]:
 
 def _kill_workers(pool: ProcessPoolExecutor) -> None:
     """Stop a pool now: its running columns are lost, the finished ones are written."""
-    # Taken first: shutdown forgets them.  A worker forked while the signal
-    # came is not in the pool's table yet, but is this process's child.
+    # Taken first: shutdown forgets them
     processes = list((getattr(pool, "_processes", None) or {}).values())
-    processes += [p for p in multiprocessing.active_children() if p not in processes]
     for process in processes:
         process.kill()
     for process in processes:
