@@ -32,11 +32,9 @@ import json
 import logging
 import math
 import signal
-import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
-from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -45,6 +43,7 @@ import numpy as np
 
 from pyanalysis import jsonout
 from pyanalysis.campaign.lock import campaign_lock
+from pyanalysis.campaign.signals import interrupt_on_signals
 from pyanalysis.errors import (
     CorruptData,
     Interrupted,
@@ -469,23 +468,6 @@ def _die_with_parent() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-@contextmanager
-def _stopped_by_signals() -> Iterator[None]:
-    """SIGTERM raises :class:`Interrupted` in the block, as SIGINT does (main thread only)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def on_signal(signum: int, frame: Any) -> None:
-        raise Interrupted(f"signal {signum}")
-
-    previous = signal.signal(signal.SIGTERM, on_signal)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def _kill_workers(pool: ProcessPoolExecutor) -> None:
     """Stop a pool now: its running columns are lost, the finished ones are written."""
     # Taken first: shutdown forgets them
@@ -585,7 +567,7 @@ def compute_columns(columns: Sequence[tuple[Any, ...]], workers: int,
     pool = ProcessPoolExecutor(max_workers=min(workers, len(columns)),
                                initializer=_die_with_parent)
     try:
-        with _stopped_by_signals():
+        with interrupt_on_signals():
             futures: list[Future[list[MapPoint]]] = [pool.submit(column, *args)
                                                      for args in columns]
             for future in as_completed(futures):

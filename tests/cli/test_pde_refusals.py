@@ -263,13 +263,6 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def _as_from_a_terminal() -> None:
-    """SIGINT as a terminal's foreground job has it: a suite started in the
-    background (``cmd &`` without job control) hands its children SIGINT
-    ignored, and Python then keeps it ignored, so Ctrl-C would not reach it."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 @pytest.mark.heavy
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])
 def test_a_killed_map_driver_leaves_no_worker(tmp_path: Path, how: signal.Signals) -> None:
@@ -279,7 +272,7 @@ def test_a_killed_map_driver_leaves_no_worker(tmp_path: Path, how: signal.Signal
                                "--axis", "H", "--values", "5,6", "--gamma", "1.2",
                                "--workers", "2", "--out", str(tmp_path)],
                               cwd=PROJECT_DIR, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                              text=True, preexec_fn=_as_from_a_terminal)
+                              text=True)
     deadline = time.monotonic() + 30
     while len(workers := _children(driver.pid)) < 2:
         assert time.monotonic() < deadline and driver.poll() is None
