@@ -298,7 +298,7 @@ def test_sigterm_and_cancel_stop_only_this_campaigns_jobs(queue: OneNodeSlurm,
     refused = subprocess.run(command + ["--cancel"], cwd=PROJECT_DIR, capture_output=True,
                              text=True, timeout=120)
     assert refused.returncode == 2
-    assert f"process {driver.pid} is running a campaign in it" in refused.stderr
+    assert f"in use by process {driver.pid}, which is running a campaign in it" in refused.stderr
     assert campaign_states()[-2:] == ["PENDING", "RUNNING"]
     driver.send_signal(signal.SIGTERM)
     stdout, _ = driver.communicate(timeout=120)
