@@ -274,22 +274,10 @@ def _onsets(args: argparse.Namespace, fixed: dict[str, Any], sides: list[Any],
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from pyanalysis.experiments.animation import check_frames
     from pyanalysis.experiments.sweep_report import gather
-    from pyanalysis.jsonout import output_folder
     from pyanalysis.reports.sweep import write_report
 
-    if not args.rundir.is_dir():
-        raise ParameterError("RUNDIR", str(args.rundir), "an existing sweep folder")
-    # Before the work: a report that cannot be written, or a bad animation, was
-    # found only at the end (33 s), or only warned about
-    output_folder(args.rundir, "RUNDIR")
-    check_frames(args.frames)
-    if args.animate:
-        chosen = args.rundir / args.animate
-        if not (chosen / "caseParameters").is_file():
-            raise ParameterError("--animate", args.animate,
-                                 f"a case folder under {args.rundir}, or '' for none")
+    # gather checks every option and the folder before the work
     report = gather(args.rundir, animate=args.animate, frames=args.frames,
                     pde_fineness=args.pde_fineness, workers=args.workers)
     path = write_report(report, args.rundir)

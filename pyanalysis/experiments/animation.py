@@ -82,11 +82,11 @@ def run_period(case: Path, work_root: Path, frames: int = 16) -> PeriodFrames:
     last = list_times(case)[-1]
     shutil.copytree(case / last, work / last)
     params = read_parameters(case)
-    start = time_value(case, last) / params.period
+    begin = time_value(case, last)
+    start = begin / params.period
     write_parameters(work, periods=round(start) + 1, writeEvery=1.0 / frames)
     run_case(work)
-    times = [time_value(work, t) for t in list_times(work)
-             if time_value(work, t) > time_value(case, last) + 1e-9]
+    times = [t for t in (time_value(work, name) for name in list_times(work)) if t > begin + 1e-9]
     cells = [read_cells(work, t) for t in times]
     return PeriodFrames(params, start, times,
                         [box_field(c["rho"], params.nx, params.nz) for c in cells],

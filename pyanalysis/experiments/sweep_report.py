@@ -38,10 +38,11 @@ from pyanalysis.campaign.onset import ONSET_FILE
 from pyanalysis.campaign.results import RESULTS, manifest_path, read_results
 from pyanalysis.errors import CorruptData, ParameterError, check_integer, check_positive
 from pyanalysis.experiments.animation import PeriodFrames, check_frames, run_period
+from pyanalysis.jsonout import output_folder
 from pyanalysis.pde.maps import MapPoint, compute_columns
 from pyanalysis.pde.params import BedParameters
-from pyanalysis.theory import ModelParameters, floquet_peak, onset, sigma_m
-from pyanalysis.theory.stability import growth_rate_averaged, maximise_over_q
+from pyanalysis.theory import ModelParameters, onset
+from pyanalysis.theory.onset import METHODS, peak_function
 
 __all__ = ["PDE_CACHE", "TheoryPoint", "SweepReport", "collect", "case_theories",
            "theory_onsets", "modes_of", "simulated_rate", "gather"]
@@ -50,8 +51,6 @@ logger = logging.getLogger(__name__)
 
 #: The PDE exponents already computed for a report folder.
 PDE_CACHE = "pde_exponents.json"
-#: The largest vertical wavenumber searched by the q-maximisations.
-Q_MAX = 3.0
 
 
 @dataclass(frozen=True)
@@ -116,6 +115,9 @@ class SweepReport:
         (``{"averaged": [...], "eq9": [...]}``, the largest over the side's modes).
     gammas : ndarray
         The drives of the theory curves.
+    q_m : list of float
+        Eq. 11's most unstable vertical wavenumber on :attr:`gammas` (m = 1,
+        the first case's R, T, L, chi).
     onsets : dict
         :func:`theory_onsets` of ``params``.
     failed : list of dict
@@ -133,6 +135,7 @@ class SweepReport:
     theories: dict[str, list[TheoryPoint]]
     curves: dict[str, dict[str, list[float | None]]]
     gammas: np.ndarray
+    q_m: list[float]
     onsets: dict[str, dict[str, float]]
     failed: list[dict[str, Any]]
     onset_runs: list[dict[str, Any]]
@@ -230,14 +233,17 @@ def simulated_rate(case: dict[str, Any]) -> tuple[float | None, float | None]:
     return (None if value is None else value / omega, None if err is None else err / omega)
 
 
-def _paper_rates(gamma: float, params: dict[str, Any], m: int) -> tuple[float | None, ...]:
-    """Eq. 11's sigma_m, the averaged rate and eq. 9's exponent, each maximised
-    over q; None without a flight."""
-    if gamma <= 1.0:
-        return None, None, None
-    model = _model(params, m)
-    averaged = maximise_over_q(lambda q: growth_rate_averaged(q, gamma, model), Q_MAX)
-    return sigma_m(gamma, model).value, averaged.value, floquet_peak(gamma, model).value
+def _paper_rates(gamma: float, params: dict[str, Any],
+                 modes: tuple[int, ...]) -> dict[str, tuple[float | None, int]]:
+    """Per criterion of :func:`pyanalysis.theory.onset.peak_function` (eq. 11's
+    sigma_eff, the averaged rate, eq. 9's exponent, each maximised over q), the
+    largest value over ``modes`` and its mode; None without a flight."""
+    values: dict[str, dict[int, float | None]] = {method: {} for method in METHODS}
+    for m in modes:
+        for method in METHODS:
+            values[method][m] = (peak_function(method, _model(params, m))(gamma).value
+                                 if gamma > 1.0 else None)
+    return {method: _largest(by_mode) for method, by_mode in values.items()}
 
 
 def _largest(values: dict[int, float | None]) -> tuple[float | None, int]:
@@ -332,10 +338,9 @@ def case_theories(cases: list[dict[str, Any]], folder: Path, pde_fineness: float
 def _theory_point(case: dict[str, Any], point: dict[str, Any]) -> TheoryPoint:
     params, modes = case["parameters"], modes_of(case)
     gamma = float(params["Gamma"])
-    rates = {m: _paper_rates(gamma, params, m) for m in modes}
-    sigma, sigma_mode = _largest({m: r[0] for m, r in rates.items()})
-    averaged, averaged_mode = _largest({m: r[1] for m, r in rates.items()})
-    eq9, eq9_mode = _largest({m: r[2] for m, r in rates.items()})
+    rates = _paper_rates(gamma, params, modes)
+    (sigma, sigma_mode), (averaged, averaged_mode), (eq9, eq9_mode) = (
+        rates[method] for method in METHODS)
     exponents = point.get("exponents", {})
     pde, pde_mode = _largest({m: exponents.get(str(m)) for m in modes})
     kind = (point["kinds"][str(pde_mode)] if pde is not None
@@ -352,9 +357,9 @@ def _curves(rows: list[dict[str, Any]], gammas: np.ndarray) -> dict[str, list[fl
     params, modes = rows[0]["parameters"], modes_of(rows[0])
     curves: dict[str, list[float | None]] = {"averaged": [], "eq9": []}
     for g in gammas:
-        rates = {m: _paper_rates(float(g), params, m) for m in modes}
-        curves["averaged"].append(_largest({m: r[1] for m, r in rates.items()})[0])
-        curves["eq9"].append(_largest({m: r[2] for m, r in rates.items()})[0])
+        rates = _paper_rates(float(g), params, modes)
+        curves["averaged"].append(rates["rate"][0])
+        curves["eq9"].append(rates["floquet"][0])
     return curves
 
 
@@ -389,13 +394,19 @@ def gather(rundir: str | Path, animate: str | None = None, frames: int = 16,
     Raises
     ------
     ParameterError
-        For a folder without finished sweep cases, or a bad ``frames`` or
-        ``pde_fineness``, before any work.
+        For a folder that is not there, cannot be written or holds no
+        finished sweep case, a bad ``frames``, ``pde_fineness`` or
+        ``workers``, or an ``animate`` that names no case, before any work.
     """
-    rundir = Path(rundir)
+    if not Path(rundir).is_dir():
+        raise ParameterError("RUNDIR", str(rundir), "an existing sweep folder")
+    # The report, its figures and the PDE's cache are written here
+    rundir = output_folder(rundir, "RUNDIR")
     frames = check_frames(frames)
     pde_fineness = check_positive("PDE fineness", pde_fineness)
     workers = check_integer("workers", workers, 1)
+    if animate and not (rundir / animate / "caseParameters").is_file():
+        raise ParameterError("--animate", animate, f"a case folder under {rundir}, or '' for none")
     cases, failed, onset_runs = collect(rundir)
     if not cases:
         raise ParameterError("RUNDIR", str(rundir), "a folder with finished sweep cases")
@@ -416,6 +427,7 @@ def gather(rundir: str | Path, animate: str | None = None, frames: int = 16,
         except Exception as exc:  # the report is still worth writing without it
             logger.warning("no animation of %s: %s", chosen, exc)
     params = cases[0]["parameters"]
+    q_m = [peak_function("averaged", _model(params, 1))(float(g)).q for g in gammas]
     return SweepReport(params=params, sides=sides, theories=theories, curves=curves,
-                       gammas=gammas, onsets=theory_onsets(params), failed=failed,
+                       gammas=gammas, q_m=q_m, onsets=theory_onsets(params), failed=failed,
                        onset_runs=onset_runs, pde_fineness=pde_fineness, frames=film)

@@ -189,16 +189,14 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
                      "closure": float(np.max(np.abs(face_psi[-1])) / circulation_amplitude(face_psi))}
     windows, running = [], []
     for name_t in times:
+        written = time_value(run_dir, name_t)
         if (run_dir / name_t / "rhoUMean_window").is_file():
             w = _mean_flow(run_dir, name_t, "_window", nx, nz, L, H, periodic_x)
-            windows.append({"end_period": time_value(run_dir, name_t) / period, "A": w.amplitude,
-                            "rolls": w.rolls})
+            windows.append({"end_period": written / period, "A": w.amplitude, "rolls": w.rolls})
         # The running average starts at the spin-up's end: skip its first write.
-        if ((run_dir / name_t / "rhoUMean").is_file()
-                and time_value(run_dir, name_t) > spin_up * period * 1.001):
+        if (run_dir / name_t / "rhoUMean").is_file() and written > spin_up * period * 1.001:
             r = _mean_flow(run_dir, name_t, "", nx, nz, L, H, periodic_x)
-            running.append({"end_period": time_value(run_dir, name_t) / period, "A": r.amplitude,
-                            "rolls": r.rolls})
+            running.append({"end_period": written / period, "A": r.amplitude, "rolls": r.rolls})
     settled = [w["A"] for w in windows if w["end_period"] > spin_up + 1e-6]
 
     extrema = read_extrema(run_dir)

@@ -56,8 +56,8 @@ from pyanalysis.errors import (
 )
 from pyanalysis.pde.params import MAX_GRID, BedParameters, Grid
 from pyanalysis.pde.stability import SIDES, Sides, pde_stability, settled_state, wavenumber
-from pyanalysis.theory.floquet import floquet_peak
-from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, maximise_over_q
+from pyanalysis.theory.onset import peak_function
+from pyanalysis.theory.stability import ModelParameters
 
 __all__ = ["AXES", "LEVELS_FILE", "MAX_POINTS", "MAX_MODES", "MapPoint", "MapColumn",
            "StabilityMap", "LevelValues", "LevelRow", "ColumnLevels", "column", "compute_columns",
@@ -628,11 +628,9 @@ def theory_levels(table: StabilityMap, value: float,
         for m in modes:
             theory = ModelParameters(R=bed["R"], T=bed["T"], L=table.L, chi=bed["chi"], m=m)
             flight = p.gamma > 1.0
-            gamma = p.gamma
             levels[m] = LevelValues(
-                maximise_over_q(lambda q: growth_rate_averaged(q, gamma, theory),
-                                3.0).value if flight else None,
-                floquet_peak(p.gamma, theory).value if flight else None,
+                peak_function("rate", theory)(p.gamma).value if flight else None,
+                peak_function("floquet", theory)(p.gamma).value if flight else None,
                 p.exponents[str(m)])
         rows.append(LevelRow(p.gamma, levels))
     return rows

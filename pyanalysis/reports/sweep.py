@@ -167,8 +167,8 @@ def write_report(report: SweepReport, rundir: str | Path) -> Path:
     sides, theory, params = report.sides, report.onsets, report.params
     plot_amplitude(rundir / "amplitude.png", sides, theory)
     plot_growth(rundir / "growth.png", report)
-    plot_wavenumber(rundir / "wavenumber.png", sides, float(params["L"]),
-                    float(params["R"]), float(params["T"]), float(params["chi"]), report.gammas)
+    plot_wavenumber(rundir / "wavenumber.png", sides, float(params["L"]), report.gammas,
+                    report.q_m)
     gif = None if report.frames is None else draw_period(report.frames, rundir / "animation.gif")
 
     md = ["# Gamma sweeps of the vibrated-bed model against its linear theories", ""]

@@ -1,7 +1,7 @@
 """The sweep report's figures: A, growth exponents and roll wavenumbers against Gamma.
 
-Every number comes from the sweeps' measures and :mod:`pyanalysis.theory`;
-:mod:`pyanalysis.reports.sweep` calls these.
+Every number comes from what :func:`pyanalysis.experiments.sweep_report.gather`
+collected; :mod:`pyanalysis.reports.sweep` calls these.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import numpy as np
 
 from pyanalysis.experiments.sweep_report import SweepReport, simulated_rate
 from pyanalysis.jsonout import save_figure
-from pyanalysis.theory import ModelParameters, sigma_m
 
 __all__ = ["PAPER_GAMMA_C", "plot_amplitude", "plot_growth", "plot_wavenumber"]
 
@@ -100,16 +99,14 @@ def _nan(values: list[float | None]) -> np.ndarray:
     return np.array([math.nan if v is None else v for v in values], dtype=float)
 
 
-def plot_wavenumber(path: Path, sides: dict[str, list[dict[str, Any]]], L: float, R: float,
-                    T: float, chi: float, gammas: np.ndarray) -> None:
-    """Roll wavenumbers against the averaged theory's q_m (m = 1, these R, T, L, chi)."""
+def plot_wavenumber(path: Path, sides: dict[str, list[dict[str, Any]]], L: float,
+                    gammas: np.ndarray, q_m: list[float]) -> None:
+    """Roll wavenumbers against the averaged theory's q_m (m = 1) on ``gammas``."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for side, rows in sides.items():
         ok = [r for r in rows if r["q_rolls"] is not None]
         ax.plot([r["Gamma"] for r in ok], [r["q_rolls"] for r in ok], "o",
                 label=rf"rolls, {side}: $\pi$ rolls/L")
-    model = ModelParameters(R=R, T=T, L=L, chi=chi, m=1)
-    qm = [sigma_m(float(g), model).q for g in gammas]
-    ax.plot(gammas, qm, "-", label=r"$q_m$ of eq. 11 (m = 1, vertical)")
+    ax.plot(gammas, q_m, "-", label=r"$q_m$ of eq. 11 (m = 1, vertical)")
     ax.axhline(2 * math.pi / L, color="k", lw=0.6, ls="--", label=r"$2\pi/L$")
     _finish(fig, ax, path, "wavenumber (1/length)", f"Roll wavenumbers ({_runs(sides)})")

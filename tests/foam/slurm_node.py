@@ -24,11 +24,13 @@ import socket
 import subprocess
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from types import TracebackType
+from typing import Any
 
-__all__ = ["PARTITION", "DAEMONS", "unavailable", "OneNodeSlurm"]
+__all__ = ["PARTITION", "DAEMONS", "unavailable", "OneNodeSlurm", "cluster_for_this_process"]
 
 logger = logging.getLogger(__name__)
 
@@ -259,6 +261,22 @@ PartitionName={PARTITION} Nodes=ALL Default=YES MaxTime=INFINITE State=UP
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
                  traceback: TracebackType | None) -> None:
         self.stop()
+
+
+@contextmanager
+def cluster_for_this_process(**options: Any) -> Iterator[OneNodeSlurm]:
+    """A cluster (:class:`OneNodeSlurm` of ``options``) whose configuration this
+    process's Slurm commands use while in the block; the previous one after it."""
+    with OneNodeSlurm(**options) as cluster:
+        before = os.environ.get("SLURM_CONF")
+        os.environ.update(cluster.environ)
+        try:
+            yield cluster
+        finally:
+            if before is None:
+                os.environ.pop("SLURM_CONF")
+            else:
+                os.environ["SLURM_CONF"] = before
 
 
 def main() -> int:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -23,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from slurm_node import PARTITION, OneNodeSlurm, unavailable
+from slurm_node import PARTITION, OneNodeSlurm, cluster_for_this_process, unavailable
 
 from pyanalysis.campaign import plan_cases, read_results, run_campaign
 from pyanalysis.campaign.plan import CaseSpec
@@ -54,16 +53,8 @@ def slurm() -> Iterator[OneNodeSlurm]:
     reason = unavailable()
     if reason is not None:
         pytest.skip(reason)
-    with OneNodeSlurm() as cluster:
-        before = os.environ.get("SLURM_CONF")
-        os.environ.update(cluster.environ)
-        try:
-            yield cluster
-        finally:
-            if before is None:
-                os.environ.pop("SLURM_CONF")
-            else:
-                os.environ["SLURM_CONF"] = before
+    with cluster_for_this_process() as cluster:
+        yield cluster
 
 
 @pytest.fixture

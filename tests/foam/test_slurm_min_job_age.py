@@ -21,14 +21,13 @@ in its background loop, so a job leaves the listing within about a minute.
 from __future__ import annotations
 
 import logging
-import os
 import subprocess
 import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from slurm_node import OneNodeSlurm, unavailable
+from slurm_node import OneNodeSlurm, cluster_for_this_process, unavailable
 
 from pyanalysis.foam import make_case
 from pyanalysis.foam.runner import allrun_command
@@ -44,16 +43,8 @@ def forgetful() -> Iterator[OneNodeSlurm]:
     reason = unavailable()
     if reason is not None:
         pytest.skip(reason)
-    with OneNodeSlurm(min_job_age=2) as cluster:
-        before = os.environ.get("SLURM_CONF")
-        os.environ.update(cluster.environ)
-        try:
-            yield cluster
-        finally:
-            if before is None:
-                os.environ.pop("SLURM_CONF")
-            else:
-                os.environ["SLURM_CONF"] = before
+    with cluster_for_this_process(min_job_age=2) as cluster:
+        yield cluster
 
 
 def _listed(job_id: str) -> bool:
