@@ -34,39 +34,41 @@ Array = NDArray[np.float64]
 #: cheaper: at the paper's scene they cost 75 s, 40 periods' worth, where
 #: marching settles in 14 periods; at T = 30 marching takes over 400.
 NEWTON_AFTER = 30
+#: Halvings of a bisection's bracket: 2^-100 of the bottom density is below
+#: round-off for every cell that the bed's exp(-H/T) range of densities holds.
+_BISECTIONS = 100
 
 
 def hydrostatic_state(params: BedParameters, nz: int) -> Array:
     """The resting bed of mean density ``rho_mean`` in discrete balance.
 
     The discrete balance (e(rho_j) - e(rho_{j-1}))/h = -g, with e the
-    enthalpy of the scheme's pressure force, is solved cell by cell upwards
-    from a bottom density, which is then set by bisection so that the mean
-    density is ``rho_mean``: at Gamma = 0 this state is at rest exactly, not
-    to the order of the scheme.
+    enthalpy of the scheme's pressure force, fixes every cell's enthalpy
+    from the bottom one's, e(rho_j) = e(rho_0) - g h j; each density is
+    found by bisection, all cells at once, and the bottom density by an
+    outer bisection so that the mean density is ``rho_mean``: at Gamma = 0
+    this state is at rest exactly, not to the order of the scheme.
     """
     nz = check_integer("nz", nz, 4)
     h = params.H / nz
+    drop = params.g * h * np.arange(nz, dtype=float)
 
     def column(rho_bottom: float) -> Array:
-        rho = np.empty(nz)
+        # e rises with rho, and no cell is denser than the bottom one
+        target = params.closure.enthalpy(np.array(rho_bottom))[()] - drop
+        lo, hi = np.zeros(nz), np.full(nz, rho_bottom)
+        for _ in range(_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            above = params.closure.enthalpy(mid) > target
+            hi = np.where(above, mid, hi)
+            lo = np.where(above, lo, mid)
+        rho = 0.5 * (lo + hi)
         rho[0] = rho_bottom
-        for j in range(1, nz):
-            # e(rho_j) = e(rho_{j-1}) - g h, and e rises with rho
-            target = params.closure.enthalpy(np.array(rho[j - 1]))[()] - params.g * h
-            lo, hi = 0.0, rho[j - 1]
-            for _ in range(80):
-                mid = 0.5 * (lo + hi)
-                if params.closure.enthalpy(np.array(mid))[()] > target:
-                    hi = mid
-                else:
-                    lo = mid
-            rho[j] = 0.5 * (lo + hi)
         return rho
 
     lo, hi = 0.0, min(1.0 / params.b if params.b else math.inf,
                       params.rho_mean * (1.0 + params.H / params.T) * 4.0)
-    for _ in range(80):
+    for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
         if column(mid).mean() < params.rho_mean:
             lo = mid
