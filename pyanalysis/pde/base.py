@@ -24,7 +24,7 @@ from pyanalysis.errors import ParameterError, check_integer, check_positive
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.scheme import _join, march
 
-__all__ = ["NEWTON_AFTER", "BaseState", "hydrostatic_state", "periodic_state"]
+__all__ = ["GUIDED", "NEWTON_AFTER", "BaseState", "hydrostatic_state", "periodic_state"]
 
 logger = logging.getLogger(__name__)
 
@@ -34,6 +34,9 @@ Array = NDArray[np.float64]
 #: cheaper: at the paper's scene they cost 75 s, 40 periods' worth, where
 #: marching settles in 14 periods; at T = 30 marching takes over 400.
 NEWTON_AFTER = 30
+#: Change a period below which a period guides the next one's stage
+#: iterations (:func:`~pyanalysis.pde.scheme.march`).
+GUIDED = 1e-2
 #: Halvings of a bisection's bracket: 2^-100 of the bottom density is below
 #: round-off for every cell that the bed's exp(-H/T) range of densities holds.
 _BISECTIONS = 100
@@ -209,9 +212,10 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
         y = np.array(start, dtype=float)
     change = double = math.inf
     before = None  # the period before the last: its start, states and stages
+    guide = None
     for period in range(1, max_periods + 1):
         start, previous = y, change
-        y, states, stages = march(y, params, grid, record=True)
+        y, states, stages = march(y, params, grid, record=True, guide=guide)
         size = np.max(np.abs(y))
         change = float(np.max(np.abs(y - start)) / size)
         if progress is not None:
@@ -225,6 +229,10 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
             if change > 1e-3 and double <= tolerance:
                 return BaseState(params, grid, np.concatenate([before[1], states[1:]]),
                                  np.concatenate([before[2], stages]), double, period, 2)
+        # The next period starts its stages' iterations from the period that
+        # it nearly repeats: the last, or, for a doubled state, the one before
+        guide = ((states, stages) if change < GUIDED else
+                 (before[1], before[2]) if before is not None and double < GUIDED else None)
         before = (start, states, stages)
         if newton is not None and change < 1e-3 and _slow(change, previous, tolerance):
             corrected = newton(start, base)

@@ -325,7 +325,11 @@ def newton_step(y: Array, base: BaseState, tolerance: float = 1e-8) -> Array:
         x[0::3] -= x[0::3].mean()
         return x
 
+    products = 0
+
     def keeping_mass(v: Array) -> Array:
+        nonlocal products
+        products += 1
         x = lift(v)
         return apply(x)[keep] - x[keep]
 
@@ -337,5 +341,6 @@ def newton_step(y: Array, base: BaseState, tolerance: float = 1e-8) -> Array:
     if info < 0:
         raise ParameterError("base", "the one-period map", "a well-posed Newton system",
                              "GMRES broke down")
-    logger.debug("Newton step: |residual| %.3g, GMRES info %d", np.max(np.abs(residual)), info)
+    logger.debug("Newton step: |residual| %.3g, GMRES info %d after %d products",
+                 np.max(np.abs(residual)), info, products)
     return y + lift(correction)[keep]

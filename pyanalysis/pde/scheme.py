@@ -258,17 +258,25 @@ def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float
     raise StageFailed((y.size + 1) // 2, round(2.0 * math.pi * _HALF_GAMMA / scale), t, reason)
 
 
-def step(y: Array, t: float, params: BedParameters, grid: Grid) -> tuple[Array, Array]:
-    """One TR-BDF2 step from ``(y, t)``: the stage state at t + gamma h and the new state."""
+def step(y: Array, t: float, params: BedParameters, grid: Grid,
+         guesses: tuple[Array, Array] | None = None) -> tuple[Array, Array]:
+    """One TR-BDF2 step from ``(y, t)``: the stage state at t + gamma h and the new state.
+
+    ``guesses``, the stage and the new state of a nearby solution (the same
+    step of the period before), start the stages' Newton iterations in place
+    of the extrapolations from ``y``; they change the iterations, not what
+    they converge to.
+    """
     h = grid.spacing(params.H)
     dt = grid.dt
     scale = _HALF_GAMMA * dt
     rate = right_hand_side(y, t, params, h)
     # Guesses: an Euler step to the stage, then the line through y and the
     # stage; where a guess empties a cell (a landing film), the last state
-    guess = _positive_or(y + TRBDF2_GAMMA * dt * rate, y)
+    guess = _positive_or(y + TRBDF2_GAMMA * dt * rate if guesses is None else guesses[0], y)
     stage = _solve_stage(guess, y + scale * rate, t + TRBDF2_GAMMA * dt, params, h, scale)
-    guess = _positive_or(y + (stage - y) / TRBDF2_GAMMA, stage)
+    guess = _positive_or(y + (stage - y) / TRBDF2_GAMMA if guesses is None else guesses[1],
+                         stage)
     new = _solve_stage(guess, _GAMMA_WEIGHT * stage - _START_WEIGHT * y, t + dt, params, h, scale)
     return stage, new
 
@@ -279,13 +287,22 @@ def _positive_or(guess: Array, fallback: Array) -> Array:
 
 @overload
 def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1, *,
-          record: Literal[True]) -> tuple[Array, Array, Array]: ...
+          record: Literal[True], guide: tuple[Array, Array] | None = None
+          ) -> tuple[Array, Array, Array]: ...
 @overload
 def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,
-          record: Literal[False] = False) -> tuple[Array, None, None]: ...
+          record: Literal[False] = False, guide: tuple[Array, Array] | None = None
+          ) -> tuple[Array, None, None]: ...
 def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,
-          record: bool = False) -> tuple[Array, Array | None, Array | None]:
+          record: bool = False, guide: tuple[Array, Array] | None = None
+          ) -> tuple[Array, Array | None, Array | None]:
     """March ``periods`` whole periods from t = 0.
+
+    ``guide``, the states and stages of a period recorded on this grid (the
+    period before, of a state that nearly repeats), gives every step's
+    Newton iterations their start: the guide's stage and new state, moved
+    by this step's offset from the guide.  Where the state repeats to 1e-6
+    that takes two or three iterations a stage instead of seven.
 
     Returns
     -------
@@ -296,15 +313,26 @@ def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,
         t = 0 to 2 pi) and its TR-BDF2 stage states.
     """
     periods = check_integer("periods", periods, 1)
+    if guide is not None and guide[1].shape[0] % grid.steps != 0:
+        raise ParameterError("guide", guide[1].shape, f"whole periods of {grid.steps} steps")
+
+    def guesses(n: int, y: Array) -> tuple[Array, Array] | None:
+        if guide is None:
+            return None
+        states, stages = guide
+        n %= stages.shape[0]
+        offset = y - states[n]
+        return stages[n] + offset, states[n + 1] + offset
+
     for _ in range(periods - 1 if record else periods):
         for n in range(grid.steps):
-            _, y = step(y, n * grid.dt, params, grid)
+            _, y = step(y, n * grid.dt, params, grid, guesses(n, y))
     if not record:
         return y, None, None
     states = np.empty((grid.steps + 1, y.size))
     stages = np.empty((grid.steps, y.size))
     states[0] = y
     for n in range(grid.steps):
-        stages[n], y = step(y, n * grid.dt, params, grid)
+        stages[n], y = step(y, n * grid.dt, params, grid, guesses(n, y))
         states[n + 1] = y
     return y, states, stages

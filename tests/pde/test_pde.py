@@ -205,3 +205,38 @@ def test_modes_that_are_not_a_sequence_are_named() -> None:
     """Before: pde_stability(B, 1, L=10) raised TypeError."""
     with pytest.raises(ParameterError, match="modes = 1 is out of range"):
         pde_stability(BedParameters(gamma=0.9), 1, L=10)  # type: ignore[arg-type]
+
+
+@pytest.mark.heavy
+def test_a_guided_march_reaches_the_same_state_in_fewer_iterations(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A period started from the one before (nearly periodic) ends where the
+    unguided period ends, to the stages' Newton tolerance, with fewer
+    evaluations of the equations; so does the exponent of a settled state."""
+    import pyanalysis.pde.base as pde_base
+    import pyanalysis.pde.scheme as scheme
+
+    params = BedParameters(gamma=1.2, R=1.0)
+    grid = Grid(100, 200)
+    y, _, _ = march(hydrostatic_state(params, grid.nz), params, grid, periods=6)
+    _, states, stages = march(y, params, grid, record=True)
+    calls = {"n": 0}
+    honest = scheme.right_hand_side
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        calls["n"] += 1
+        return honest(*args)
+
+    monkeypatch.setattr(scheme, "right_hand_side", counted)
+    plain, _, _ = march(states[-1], params, grid)
+    unguided, calls["n"] = calls["n"], 0
+    guided, _, _ = march(states[-1], params, grid, guide=(states, stages))
+    assert np.max(np.abs(guided - plain)) <= 1e-11 * np.max(np.abs(plain))
+    assert calls["n"] < 0.7 * unguided
+    monkeypatch.setattr(scheme, "right_hand_side", honest)
+
+    k = math.pi / 10.0
+    with_guide = floquet_modes(periodic_state(params, grid), k, count=1).leading.exponent
+    monkeypatch.setattr(pde_base, "GUIDED", 0.0)
+    without = floquet_modes(periodic_state(params, grid), k, count=1).leading.exponent
+    assert with_guide == pytest.approx(without, rel=1e-8)
