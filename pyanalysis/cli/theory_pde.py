@@ -96,11 +96,17 @@ def add_subcommands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
     p.set_defaults(func=_cmd_pde)
 
     p = sub.add_parser("pde-onset", parents=[bed, as_json],
-                       help="Gamma where the largest PDE exponent changes sign")
-    p.add_argument("--range", default="1.0:3.2", dest="gamma_range",
-                   help="LOW:HIGH of Gamma (default 1.0:3.2)")
-    p.add_argument("--tol", type=float, default=1e-3, help="width of the final bracket")
-    p.add_argument("--scan", type=int, default=5, help="drives of the first pass (default 5)")
+                       help="Gamma where the largest PDE exponent changes sign, or (--doubling) "
+                            "H where the x-uniform state doubles its period")
+    p.add_argument("--range", default=None, dest="gamma_range",
+                   help="LOW:HIGH of Gamma (default 1.0:3.2), of H with --doubling (default 10:20)")
+    p.add_argument("--tol", type=float, default=None,
+                   help="width of the final bracket (default 1e-3 in Gamma, 0.1 in H)")
+    p.add_argument("--scan", type=int, default=None,
+                   help="values of the first pass (default 5 drives, 3 heights)")
+    p.add_argument("--doubling", action="store_true",
+                   help="bisect H where a k = 0 multiplier crosses -1, at --gamma")
+    p.add_argument("--gamma", type=float, default=None, help="the drive of --doubling")
     p.set_defaults(func=_cmd_onset)
 
     p = sub.add_parser("pde-map", parents=[bed],
@@ -218,8 +224,15 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     from pyanalysis.campaign.plan import parse_range
     from pyanalysis.pde.stability import pde_onset
 
-    low, high = parse_range("range", args.gamma_range)
-    result = pde_onset(_bed(args), _modes(args.modes), low, high, args.tol, args.scan, args.L,
+    if args.doubling:
+        return _doubling(args)
+    if args.gamma is not None:
+        raise ParameterError("gamma", args.gamma, "--gamma only with --doubling",
+                             "pde-onset searches the drive over --range")
+    low, high = parse_range("range", args.gamma_range or "1.0:3.2")
+    result = pde_onset(_bed(args), _modes(args.modes), low, high,
+                       1e-3 if args.tol is None else args.tol,
+                       5 if args.scan is None else args.scan, args.L,
                        args.sides, args.fineness,
                        progress=lambda g, e, m: logger.info("Gamma %.4g: %.5f (m = %d)", g, e, m),
                        max_grid=args.max_grid)
@@ -228,6 +241,34 @@ def _cmd_onset(args: argparse.Namespace) -> int:
                      "bracket": result.bracket, "message": result.message,
                      "samples": [{"gamma": g, "exponent": e, "m": m}
                                  for g, e, m in result.samples]}))
+    else:
+        print(result.message)
+    return 0
+
+
+def _doubling(args: argparse.Namespace) -> int:
+    """``pde-onset --doubling``: H_pd at one drive."""
+    from pyanalysis.campaign.plan import parse_range
+    from pyanalysis.pde.doubling import pde_doubling
+
+    if args.gamma is None:
+        raise ParameterError("gamma", None, "a drive Gamma >= 0 with --doubling")
+    low, high = parse_range("range", args.gamma_range or "10:20")
+    result = pde_doubling(_bed(args, args.gamma), low, high,
+                          0.1 if args.tol is None else args.tol,
+                          3 if args.scan is None else args.scan, args.fineness,
+                          progress=lambda s: logger.info("H %.4g: %s", s.H, s),
+                          max_grid=args.max_grid)
+
+    def number(mu: complex | None) -> list[float] | None:
+        return None if mu is None else [mu.real, mu.imag]
+
+    if args.json:
+        print(dumps({"found": result.found, "H_pd": result.H_pd, "bracket": result.bracket,
+                     "message": result.message,
+                     "samples": [{"H": s.H, "grid": s.grid, "periods": s.periods,
+                                  "multiplier": number(s.multiplier), "margin": s.margin,
+                                  "leading": number(s.leading)} for s in result.samples]}))
     else:
         print(result.message)
     return 0

@@ -24,7 +24,7 @@ from pyanalysis.errors import ParameterError, check_integer, check_positive
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.scheme import _join, march
 
-__all__ = ["GUIDED", "NEWTON_AFTER", "BaseState", "hydrostatic_state", "periodic_state"]
+__all__ = ["GUIDED", "NEWTON_AFTER", "BaseState", "hydrostatic_state", "periodic_state", "regrid"]
 
 logger = logging.getLogger(__name__)
 
@@ -80,6 +80,20 @@ def hydrostatic_state(params: BedParameters, nz: int) -> Array:
     rho = column(0.5 * (lo + hi))
     return _join(rho * params.rho_mean / rho.mean(), np.zeros(nz + 1))
 
+
+def regrid(y: Array, nz: int) -> Array:
+    """The state ``y`` on ``nz`` cells over the same (scaled) height.
+
+    Densities and velocities are interpolated linearly in z/H, and the
+    densities rescaled to the old mean: a start for a nearby box (another
+    H on its own resolving grid), not a solution.
+    """
+    nz = check_integer("nz", nz, 4)
+    old = (y.size + 1) // 2
+    rho, w = y[0::2], np.concatenate([[0.0], y[1::2], [0.0]])
+    rho_new = np.interp((np.arange(nz) + 0.5) / nz, (np.arange(old) + 0.5) / old, rho)
+    w_new = np.interp(np.arange(nz + 1) / nz, np.arange(old + 1) / old, w)
+    return _join(rho_new * rho.mean() / rho_new.mean(), w_new)
 
 
 @dataclass(frozen=True)

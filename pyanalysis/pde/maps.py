@@ -61,7 +61,7 @@ from pyanalysis.theory.stability import ModelParameters, growth_rate_averaged, m
 
 __all__ = ["AXES", "LEVELS_FILE", "MAX_POINTS", "MAX_MODES", "MapPoint", "MapColumn",
            "StabilityMap", "LevelValues", "LevelRow", "ColumnLevels", "column", "compute_columns",
-           "crossing",
+           "crossing", "decider",
            "map_path", "stability_map", "largest_exponent", "exponent_grid", "theory_levels",
            "read_map", "write_levels"]
 
@@ -109,8 +109,8 @@ class MapPoint:
     seconds : float
         Wall time of the point.
     coarse_largest : float or None
-        The largest exponent on the coarse grid, where it grew there and the
-        resolving grid decided.
+        The largest exponent on the coarse grid, where it grew there and
+        the grid of :func:`decider` decided.
     failed : str or None
         Why the point could not be computed.
     """
@@ -308,8 +308,9 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
     for a drive's landing (a stage that does not converge), that drive and
     the stronger ones are computed again with half the step, up to
     :data:`_REFINEMENTS` times.  A point that grows on a grid coarser than
-    the resolving one is computed again on the resolving grid, which decides
-    (the coarse exponent is kept as ``coarse_largest``)."""
+    the resolving one is computed again on twice its cells (the fineness of
+    :func:`decider`), which decides (the coarse exponent is kept as
+    ``coarse_largest``)."""
     points: list[MapPoint] = []
     previous, refinement = None, 1
     for gamma in sorted(gammas):
@@ -322,11 +323,12 @@ def column(base: BedParameters, axis: str, value: float, gammas: Sequence[float]
             result = pde_stability(params, modes, L, sides, grid, count=2, base=state)
             coarse = None
             if result.largest.exponent >= 0 and fineness < 1:
-                # A growing mode counts only on the resolving grid: at half of it
-                # (R = 40, Gamma = 1.6) m = 2 gave +0.0067 where the resolving
-                # grid gives -0.036
+                # A growing mode counts only on a finer grid: at half the
+                # resolving one (R = 40, Gamma = 1.6) m = 2 gave +0.0067 where
+                # the resolving grid gives -0.036
                 coarse = result.largest.exponent
-                state, _ = _resolved_state(params, 1.0, refinement, None, max_grid)
+                state, _ = _resolved_state(params, decider(fineness), refinement, None,
+                                           max_grid)
                 grid = state.grid
                 result = pde_stability(params, modes, L, sides, grid, count=2, base=state)
         except ParameterError as exc:
@@ -363,6 +365,13 @@ def _resolved_state(params: BedParameters, fineness: float, refinement: int,
                 raise
             logger.info("Gamma = %g: %s; again with half the step", params.gamma, exc)
             start, refinement = None, 2 * refinement
+
+
+def decider(fineness: float) -> float:
+    """The fineness that decides a point growing at ``fineness``: twice it, at
+    most the resolving grid's (beyond R = 80 the resolving grid does not fit
+    in memory, twice a coarse one does)."""
+    return min(1.0, 2.0 * fineness)
 
 
 def _grid(params: BedParameters, fineness: float, refinement: int,
@@ -421,7 +430,7 @@ def _plan(axis: str, values: Sequence[float], gammas: Sequence[float], modes: Se
             params = replace(base, gamma=gamma, **{axis: value})
             Grid.resolving(params, fineness, max_grid)
             if fineness < 1:
-                Grid.resolving(params, 1.0, max_grid)
+                Grid.resolving(params, decider(fineness), max_grid)
     return StabilityMap(axis, values, gammas, modes, asdict(base), L, sides, fineness)
 
 

@@ -18,13 +18,19 @@ from numpy.typing import NDArray
 from pyanalysis.continuum import Closure
 from pyanalysis.errors import ParameterError, check_in_range, check_integer, check_positive
 
-__all__ = ["MAX_GRID", "BedParameters", "Grid", "check_grid"]
+__all__ = ["BYTES_PER_CELL_STEP", "MAX_GRID", "BedParameters", "Grid", "check_grid"]
 
 #: Cells times steps a period above which a grid is refused unless asked for:
-#: the base state keeps every step of a period, 24 bytes a cell, so 4096 x
-#: 4096 is about 400 MB and some minutes a period (the paper's scene resolves
-#: at 800 x 800).  A mistyped fineness or height must not fill the memory.
+#: a Floquet map keeps the factors of every stage of a period
+#: (:data:`BYTES_PER_CELL_STEP`), so 4096 x 4096 is about 9 GB, and some
+#: minutes a period (the paper's scene resolves at 800 x 800; R = 80 at half
+#: of its resolving grid, 3168 x 3152, takes 5 GB).  A mistyped fineness,
+#: height or Reynolds number must not fill the memory.
 MAX_GRID = 4096 * 4096
+#: Memory of a one-period linear map per cell and step: two stages a step,
+#: each an LU factor of 3 nz unknowns in 10 bands of 8 bytes and 4-byte
+#: pivots (504 bytes), and the base state's stages and states (32).
+BYTES_PER_CELL_STEP = 2 * 3 * (10 * 8 + 4) + 2 * 2 * 8
 
 Array = NDArray[np.float64]
 
@@ -143,7 +149,8 @@ class Grid:
                 "grid", f"{cells:.3g} cells x {steps:.3g} steps a period",
                 f"at most max_grid = {max_grid} cells x steps",
                 f"from H = {params.H:g}, R = {params.R:g}, T = {params.T:g}, chi = "
-                f"{params.chi:g} and fineness = {fineness:g}; raise --max-grid to run it")
+                f"{params.chi:g} and fineness = {fineness:g}: {_memory(cells * steps)}; "
+                f"a smaller fineness, or raise --max-grid to run it")
         nz = 16 * math.ceil(cells / 16 - 1e-9)
         steps = 16 * math.ceil(max(400 * fineness, math.pi * c * nz / params.H) / 16 - 1e-9)
         return check_grid(cls(nz, steps), max_grid)
@@ -155,5 +162,10 @@ def check_grid(grid: Grid, max_grid: int = MAX_GRID) -> Grid:
     if grid.nz * grid.steps > max_grid:
         raise ParameterError("grid", f"{grid.nz} cells x {grid.steps} steps a period",
                              f"at most max_grid = {max_grid} cells x steps",
-                             "raise --max-grid to run it")
+                             f"{_memory(grid.nz * grid.steps)}; raise --max-grid to run it")
     return grid
+
+
+def _memory(cell_steps: float) -> str:
+    return (f"its linear map would take {cell_steps * BYTES_PER_CELL_STEP / 1e9:.3g} GB "
+            "of memory")

@@ -70,3 +70,34 @@ def test_bad_input_is_one_line_and_exit_2(args: list[str], named: str,
     assert main(["theory", *args]) == 2
     err = capsys.readouterr().err
     assert named in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    (["pde-onset", "--doubling"], "gamma = None is out of range; allowed: a drive Gamma >= 0 with"),
+    (["pde-onset", "--gamma", "1.2"], "gamma = 1.2 is out of range; allowed: --gamma only with"),
+    (["pde-onset", "--doubling", "--gamma", "1.2", "--range", "20:10"], "high"),
+    (["pde-onset", "--doubling", "--gamma", "1.2", "--range", "10:1e9"], "max_grid"),
+    (["pde-onset", "--doubling", "--gamma", "1.2", "--tol", "0"], "tolerance"),
+    # Beyond R = 80 the resolving grid would take 21 GB: the refusal says so
+    (["pde", "--gamma", "1.2", "--R", "160", "--fineness", "0.5"], "21.3 GB of memory"),
+])
+def test_a_doubling_search_and_a_large_grid_are_refused_by_name(
+        args: list[str], named: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["theory", *args]) == 2
+    err = capsys.readouterr().err
+    assert named in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_map_along_R_beyond_80_is_planned_on_grids_that_fit() -> None:
+    """A map at R = 160 on a quarter of the resolving grid decides a growing
+    point on half of it... which does not fit either; an eighth of it, on a
+    quarter, does: the plan refuses the first and accepts the second."""
+    from pyanalysis.errors import ParameterError
+    from pyanalysis.pde.maps import _plan, decider
+    from pyanalysis.pde.params import MAX_GRID, BedParameters
+
+    assert decider(0.25) == 0.5 and decider(0.5) == decider(0.8) == 1.0
+    bed = BedParameters(gamma=1.2)
+    with pytest.raises(ParameterError, match="fineness = 0.5"):
+        _plan("R", [160.0], [1.2], [1], bed, 10.0, "slip", 0.25, 10, MAX_GRID)
+    assert _plan("R", [160.0], [1.2], [1], bed, 10.0, "slip", 0.125, 10, MAX_GRID).values == [160.0]
