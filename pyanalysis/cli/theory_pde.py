@@ -267,8 +267,9 @@ def _doubling(args: argparse.Namespace) -> int:
         print(dumps({"found": result.found, "H_pd": result.H_pd, "bracket": result.bracket,
                      "message": result.message,
                      "samples": [{"H": s.H, "grid": s.grid, "periods": s.periods,
-                                  "multiplier": number(s.multiplier), "margin": s.margin,
-                                  "leading": number(s.leading)} for s in result.samples]}))
+                                  "leading": number(s.leading), "kind": s.kind,
+                                  "margin": s.margin, "flip": number(s.flip)}
+                                 for s in result.samples]}))
     else:
         print(result.message)
     return 0

@@ -253,7 +253,7 @@ def _classify(mu: complex) -> str:
 
 
 def floquet_modes(base: BaseState, k: float, count: int = 4,
-                  tolerance: float = 1e-10) -> FloquetResult:
+                  tolerance: float = 1e-10, uniform: bool = False) -> FloquetResult:
     """The ``count`` leading Floquet multipliers of wavenumber ``k``.
 
     Parameters
@@ -268,6 +268,12 @@ def floquet_modes(base: BaseState, k: float, count: int = 4,
         Multipliers wanted, ``count >= 1``.
     tolerance : float
         ARPACK's relative accuracy of the multipliers.
+    uniform : bool
+        At k = 0, the x-uniform state's own perturbations only (density and
+        vertical velocity): the horizontal velocity's modes, decoupled from
+        them at k = 0, are left out.  They can lead (at R = 1, H = 10 a
+        shear mode's 0.226 against 0.140), and they are not the bouncing
+        state's: a period doubling is in the others.
 
     Returns
     -------
@@ -278,9 +284,14 @@ def floquet_modes(base: BaseState, k: float, count: int = 4,
     n = apply.size
     calls = 0
 
+    if uniform and k != 0:
+        raise ParameterError("uniform", uniform, "uniform = True only at k = 0")
+
     def without_mass(x: Array) -> Array:
         x = x.copy()
         x[0::3] -= x[0::3].mean()
+        if uniform:
+            x[1::3] = 0.0
         return x
 
     def counted(x: Array) -> Array:

@@ -64,11 +64,12 @@ def wavenumber(m: int, L: float, sides: Sides = "slip") -> float:
 
 
 def settled_state(params: BedParameters, grid: Grid, start: NDArray[np.float64] | None = None,
-                  tolerance: float = 1e-9) -> BaseState:
+                  tolerance: float = 1e-9, max_periods: int = 400) -> BaseState:
     """The periodic state, marched, and finished by Newton steps on the period
     map where marching settles slowly: a hot bed (T = 30) would not reach
     1e-9 in 400 periods of marching alone; with Newton it does in 119."""
-    return periodic_state(params, grid, start=start, tolerance=tolerance, newton=newton_step)
+    return periodic_state(params, grid, start=start, tolerance=tolerance,
+                          max_periods=max_periods, newton=newton_step)
 
 
 @dataclass(frozen=True)

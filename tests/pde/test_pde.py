@@ -240,3 +240,26 @@ def test_a_guided_march_reaches_the_same_state_in_fewer_iterations(
     monkeypatch.setattr(pde_base, "GUIDED", 0.0)
     without = floquet_modes(periodic_state(params, grid), k, count=1).leading.exponent
     assert with_guide == pytest.approx(without, rel=1e-8)
+
+
+@pytest.mark.heavy
+def test_growth_along_a_trajectory_is_the_floquet_exponent_of_a_periodic_state() -> None:
+    """About a state that repeats, the growth of a perturbation carried period
+    by period settles to the leading multiplier's (power iteration against
+    Arnoldi): every period's at k = 0 (a real multiplier), on average at
+    k = pi/L (a complex pair: the growth of one period beats); the probe repeats."""
+    from pyanalysis.pde.doubling import trajectory
+
+    params = BedParameters(gamma=1.2, R=1.0)
+    grid = Grid(48, 208)
+    base = settled_state(params, grid)
+    run = trajectory(params, grid, [0.0, math.pi / 10.0], 40, transient=0,
+                     start=base.states[0])
+    assert np.ptp(run.probe) < 1e-6 * np.max(np.abs(run.probe))
+    exponents = [floquet_modes(base, k, count=2, uniform=k == 0).leading for k in run.ks]
+    assert exponents[0].kind == "real positive" and exponents[1].kind == "complex"
+    assert run.growth[0, -1] / (2 * math.pi) == pytest.approx(exponents[0].exponent, rel=1e-6)
+    late = run.growth[1, 8:].mean() / (2 * math.pi)
+    assert late == pytest.approx(exponents[1].exponent, rel=0.03)
+    mean, error = run.exponent(1)
+    assert error < 0.1 * abs(mean)
