@@ -1,0 +1,81 @@
+"""Cost of the PDE's exponent at weak dissipation: one exponent against R.
+
+Physics: the x-uniform bouncing state of the full equations between slip side
+walls and the Floquet exponent of its m = 1 mode (pyanalysis.pde), at
+Gamma = 1.2, H = L = T = 10, b = chi = 0, units g = omega = 1.  The grid that
+resolves the shocks grows like R in cells and in steps, so a period costs
+like R^2 and its linear map takes 536 bytes a cell-step
+(pyanalysis.pde.params.BYTES_PER_CELL_STEP).
+
+Run:  .venv/bin/python benchmarks/bench_pde_weak.py [--quick] [--fineness F]
+
+1. Side by side, at R = 20 on a quarter of the resolving grid: the periodic
+   state with every period's stage iterations guided by the period before
+   (the product) and without (the baseline, pyanalysis.pde.base.GUIDED = 0),
+   each followed by the m = 1 exponent: the ratio of their times, and their
+   exponents, which must agree to the solver's tolerance.
+2. The product's cost against R = 10, 20, 40, 80 (--quick: 10, 20, 40) at
+   ``--fineness`` (default 0.25) of the resolving grid: cells, steps, periods
+   marched, seconds for the state and for the exponent, the exponent.
+Takes about 6 minutes (2 with --quick) on one core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import pyanalysis.pde.base as pde_base
+from pyanalysis.pde.floquet import floquet_modes
+from pyanalysis.pde.params import BYTES_PER_CELL_STEP, BedParameters, Grid
+from pyanalysis.pde.stability import settled_state, wavenumber
+
+
+def one_exponent(params: BedParameters, grid: Grid) -> tuple[float, float, float, int]:
+    """The m = 1 exponent, the seconds of the state and of the exponent, the periods."""
+    started = time.perf_counter()
+    base = settled_state(params, grid)
+    base_s = time.perf_counter() - started
+    started = time.perf_counter()
+    exponent = floquet_modes(base, wavenumber(1, 10.0), count=1).leading.exponent
+    return exponent, base_s, time.perf_counter() - started, base.periods_marched
+
+
+def side_by_side() -> None:
+    params = BedParameters(gamma=1.2, R=20.0)
+    grid = Grid.resolving(params, 0.25)
+    guided = one_exponent(params, grid)
+    kept, pde_base.GUIDED = pde_base.GUIDED, 0.0
+    try:
+        plain = one_exponent(params, grid)
+    finally:
+        pde_base.GUIDED = kept
+    print(f"R = 20, {grid.nz} cells x {grid.steps} steps: state {guided[1]:.1f} s guided, "
+          f"{plain[1]:.1f} s not (x {plain[1] / guided[1]:.2f}); exponent {guided[0]:.8f} "
+          f"against {plain[0]:.8f} (difference {abs(guided[0] - plain[0]):.1e})")
+
+
+def against_R(values: list[float], fineness: float) -> None:
+    print(f"R      cells  steps  periods  state s  exponent s  memory GB  exponent "
+          f"(fineness {fineness:g})")
+    for R in values:
+        params = BedParameters(gamma=1.2, R=R)
+        grid = Grid.resolving(params, fineness)
+        exponent, base_s, floquet_s, periods = one_exponent(params, grid)
+        memory = grid.nz * grid.steps * BYTES_PER_CELL_STEP / 1e9
+        print(f"{R:<6g} {grid.nz:<6d} {grid.steps:<6d} {periods:<8d} {base_s:<8.1f} "
+              f"{floquet_s:<11.1f} {memory:<10.2f} {exponent:+.6f}", flush=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="R = 10, 20, 40 only")
+    parser.add_argument("--fineness", type=float, default=0.25,
+                        help="of the resolving grid (default 0.25)")
+    args = parser.parse_args()
+    side_by_side()
+    against_R([10.0, 20.0, 40.0] if args.quick else [10.0, 20.0, 40.0, 80.0], args.fineness)
+
+
+if __name__ == "__main__":
+    main()
