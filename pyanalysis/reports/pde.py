@@ -18,7 +18,7 @@ from pyanalysis.jsonout import save_figure
 if TYPE_CHECKING:
     from pyanalysis.pde.maps import LevelRow, StabilityMap
 
-__all__ = ["plot_map", "plot_levels"]
+__all__ = ["plot_map", "plot_levels", "plot_weak_dissipation", "plot_bifurcation"]
 
 
 def _paper_onsets(axis: str, values: list[float], base: dict[str, float],
@@ -112,6 +112,53 @@ def plot_levels(rows: list[LevelRow], path: str | Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("growth exponent (per unit time)")
     axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_weak_dissipation(series: dict[str, list[tuple[float, float]]],
+                          path: str | Path) -> Path:
+    """The m = 1 exponent against R, one line per grid (``label: [(R, exponent)]``)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for label, points in series.items():
+        points = sorted(points)
+        ax.plot([p[0] for p in points], [p[1] for p in points], "-o", ms=4, label=label)
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("R")
+    ax.set_ylabel("largest growth exponent, m = 1 (per unit time)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_bifurcation(probes: dict[float, np.ndarray], path: str | Path,
+                     title: str = "") -> Path:
+    """The centre probe once a period against H (``H: values``): a bifurcation diagram."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for H, values in sorted(probes.items()):
+        ax.plot(np.full(len(values), H), values, "k.", ms=2)
+    ax.set_xlabel("box height H")
+    ax.set_ylabel("w at mid-height, once a period (t = 0 mod 2 pi)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
     plt.close(fig)

@@ -263,3 +263,37 @@ def test_growth_along_a_trajectory_is_the_floquet_exponent_of_a_periodic_state()
     assert late == pytest.approx(exponents[1].exponent, rel=0.03)
     mean, error = run.exponent(1)
     assert error < 0.1 * abs(mean)
+
+
+def test_a_doubling_search_bisects_where_the_leading_multiplier_leaves_the_unit_circle(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """With a stand-in for the states and multipliers: a real negative
+    multiplier -(0.5 + (H - 10)/6) crosses -1 at H = 13 exactly, and above
+    H = 14 only a period-two state is found.  The search brackets the
+    crossing to the tolerance and interpolates it; each height after the
+    first starts from a state of the nearest one before."""
+    from pyanalysis.pde import doubling
+    from pyanalysis.pde.floquet import FloquetMode
+
+    starts: list[float | None] = []
+
+    def state(params, grid, start=None, max_periods=400):  # type: ignore[no-untyped-def]
+        starts.append(None if start is None else float(start[0]))
+        periods = 2 if params.H > 14 else 1
+        return SimpleNamespace(periods=periods, states=np.full((1, 2 * grid.nz - 1), params.H))
+
+    def modes(base, k, count=4, uniform=False):  # type: ignore[no-untyped-def]
+        H = base.states[0, 0]
+        mu = -(0.5 + (H - 10.0) / 6.0)
+        return SimpleNamespace(modes=(FloquetMode(complex(mu), 0.0, "real negative"),
+                                      FloquetMode(0.2 + 0j, 0.0, "real positive")))
+
+    monkeypatch.setattr(doubling, "settled_state", state)
+    monkeypatch.setattr(doubling, "floquet_modes", modes)
+    result = doubling.pde_doubling(BedParameters(gamma=1.2, R=1.0), 10.0, 20.0, 0.5, 3, 0.1)
+    assert result.found and result.bracket[1] - result.bracket[0] <= 0.5
+    assert result.bracket[0] < 13.0 < result.bracket[1]
+    assert result.H_pd == pytest.approx(13.0, abs=1e-9)
+    assert "real negative" in result.message
+    assert [s.periods for s in result.samples[:3]] == [1, 2, 2]
+    assert starts[0] is None and all(s is not None for s in starts[1:])
