@@ -297,3 +297,23 @@ def test_a_doubling_search_bisects_where_the_leading_multiplier_leaves_the_unit_
     assert "real negative" in result.message
     assert [s.periods for s in result.samples[:3]] == [1, 2, 2]
     assert starts[0] is None and all(s is not None for s in starts[1:])
+
+
+def test_a_state_moved_to_another_grid_keeps_its_mass_and_its_profile() -> None:
+    from pyanalysis.pde.base import regrid
+
+    nz = 40
+    z = (np.arange(nz) + 0.5) / nz
+    faces = np.arange(1, nz) / nz
+    y = np.empty(2 * nz - 1)
+    y[0::2], y[1::2] = 2.0 - z, np.sin(np.pi * faces)
+    assert np.allclose(regrid(y, nz), y, rtol=1e-15, atol=0.0)
+    finer = regrid(y, 3 * nz)
+    assert finer[0::2].mean() == pytest.approx(y[0::2].mean(), rel=1e-14)
+    # A linear density stays linear (inside the old cell centres); the
+    # velocity is the sine to the interpolation's second order
+    inside = (np.arange(3 * nz) + 0.5) / (3 * nz)
+    ok = (inside > z[0]) & (inside < z[-1])
+    assert np.allclose(finer[0::2][ok], (2.0 - inside[ok]) * finer[0::2].mean()
+                       / (2.0 - inside).mean(), rtol=2e-3)
+    assert np.max(np.abs(finer[1::2] - np.sin(np.pi * np.arange(1, 3 * nz) / (3 * nz)))) < 1e-2
