@@ -313,14 +313,13 @@ def march(y: Array, params: BedParameters, grid: Grid, periods: int = 1,
         t = 0 to 2 pi) and its TR-BDF2 stage states.
     """
     periods = check_integer("periods", periods, 1)
-    if guide is not None and guide[1].shape[0] % grid.steps != 0:
-        raise ParameterError("guide", guide[1].shape, f"whole periods of {grid.steps} steps")
+    if guide is not None and guide[1].shape != (grid.steps, y.size):
+        raise ParameterError("guide", guide[1].shape, f"one period: ({grid.steps}, {y.size})")
 
     def guesses(n: int, y: Array) -> tuple[Array, Array] | None:
         if guide is None:
             return None
         states, stages = guide
-        n %= stages.shape[0]
         offset = y - states[n]
         return stages[n] + offset, states[n + 1] + offset
 
