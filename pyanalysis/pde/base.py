@@ -24,7 +24,7 @@ from pyanalysis.errors import ParameterError, check_integer, check_positive
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.scheme import _join, march
 
-__all__ = ["NEWTON_AFTER", "BaseState", "hydrostatic_state", "periodic_state"]
+__all__ = ["GUIDED", "NEWTON_AFTER", "BaseState", "hydrostatic_state", "periodic_state", "regrid"]
 
 logger = logging.getLogger(__name__)
 
@@ -34,39 +34,44 @@ Array = NDArray[np.float64]
 #: cheaper: at the paper's scene they cost 75 s, 40 periods' worth, where
 #: marching settles in 14 periods; at T = 30 marching takes over 400.
 NEWTON_AFTER = 30
+#: Change a period below which a period guides the next one's stage
+#: iterations (:func:`~pyanalysis.pde.scheme.march`).
+GUIDED = 1e-2
+#: Halvings of a bisection's bracket: 2^-100 of the bottom density is below
+#: round-off for every cell that the bed's exp(-H/T) range of densities holds.
+_BISECTIONS = 100
 
 
 def hydrostatic_state(params: BedParameters, nz: int) -> Array:
     """The resting bed of mean density ``rho_mean`` in discrete balance.
 
     The discrete balance (e(rho_j) - e(rho_{j-1}))/h = -g, with e the
-    enthalpy of the scheme's pressure force, is solved cell by cell upwards
-    from a bottom density, which is then set by bisection so that the mean
-    density is ``rho_mean``: at Gamma = 0 this state is at rest exactly, not
-    to the order of the scheme.
+    enthalpy of the scheme's pressure force, fixes every cell's enthalpy
+    from the bottom one's, e(rho_j) = e(rho_0) - g h j; each density is
+    found by bisection, all cells at once, and the bottom density by an
+    outer bisection so that the mean density is ``rho_mean``: at Gamma = 0
+    this state is at rest exactly, not to the order of the scheme.
     """
     nz = check_integer("nz", nz, 4)
     h = params.H / nz
+    drop = params.g * h * np.arange(nz, dtype=float)
 
     def column(rho_bottom: float) -> Array:
-        rho = np.empty(nz)
+        # e rises with rho, and no cell is denser than the bottom one
+        target = params.closure.enthalpy(np.array(rho_bottom))[()] - drop
+        lo, hi = np.zeros(nz), np.full(nz, rho_bottom)
+        for _ in range(_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            above = params.closure.enthalpy(mid) > target
+            hi = np.where(above, mid, hi)
+            lo = np.where(above, lo, mid)
+        rho = 0.5 * (lo + hi)
         rho[0] = rho_bottom
-        for j in range(1, nz):
-            # e(rho_j) = e(rho_{j-1}) - g h, and e rises with rho
-            target = params.closure.enthalpy(np.array(rho[j - 1]))[()] - params.g * h
-            lo, hi = 0.0, rho[j - 1]
-            for _ in range(80):
-                mid = 0.5 * (lo + hi)
-                if params.closure.enthalpy(np.array(mid))[()] > target:
-                    hi = mid
-                else:
-                    lo = mid
-            rho[j] = 0.5 * (lo + hi)
         return rho
 
     lo, hi = 0.0, min(1.0 / params.b if params.b else math.inf,
                       params.rho_mean * (1.0 + params.H / params.T) * 4.0)
-    for _ in range(80):
+    for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
         if column(mid).mean() < params.rho_mean:
             lo = mid
@@ -75,6 +80,20 @@ def hydrostatic_state(params: BedParameters, nz: int) -> Array:
     rho = column(0.5 * (lo + hi))
     return _join(rho * params.rho_mean / rho.mean(), np.zeros(nz + 1))
 
+
+def regrid(y: Array, nz: int) -> Array:
+    """The state ``y`` on ``nz`` cells over the same (scaled) height.
+
+    Densities and velocities are interpolated linearly in z/H, and the
+    densities rescaled to the old mean: a start for a nearby box (another
+    H on its own resolving grid), not a solution.
+    """
+    nz = check_integer("nz", nz, 4)
+    old = (y.size + 1) // 2
+    rho, w = y[0::2], np.concatenate([[0.0], y[1::2], [0.0]])
+    rho_new = np.interp((np.arange(nz) + 0.5) / nz, (np.arange(old) + 0.5) / old, rho)
+    w_new = np.interp(np.arange(nz + 1) / nz, np.arange(old + 1) / old, w)
+    return _join(rho_new * rho.mean() / rho_new.mean(), w_new)
 
 
 @dataclass(frozen=True)
@@ -207,9 +226,10 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
         y = np.array(start, dtype=float)
     change = double = math.inf
     before = None  # the period before the last: its start, states and stages
+    guide = None
     for period in range(1, max_periods + 1):
         start, previous = y, change
-        y, states, stages = march(y, params, grid, record=True)
+        y, states, stages = march(y, params, grid, record=True, guide=guide)
         size = np.max(np.abs(y))
         change = float(np.max(np.abs(y - start)) / size)
         if progress is not None:
@@ -223,6 +243,10 @@ def periodic_state(params: BedParameters, grid: Grid | None = None, *,
             if change > 1e-3 and double <= tolerance:
                 return BaseState(params, grid, np.concatenate([before[1], states[1:]]),
                                  np.concatenate([before[2], stages]), double, period, 2)
+        # The next period starts its stages' iterations from the period that
+        # it nearly repeats: the last, or, for a doubled state, the one before
+        guide = ((states, stages) if change < GUIDED else
+                 (before[1], before[2]) if before is not None and double < GUIDED else None)
         before = (start, states, stages)
         if newton is not None and change < 1e-3 and _slow(change, previous, tolerance):
             corrected = newton(start, base)

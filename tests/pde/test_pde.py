@@ -205,3 +205,115 @@ def test_modes_that_are_not_a_sequence_are_named() -> None:
     """Before: pde_stability(B, 1, L=10) raised TypeError."""
     with pytest.raises(ParameterError, match="modes = 1 is out of range"):
         pde_stability(BedParameters(gamma=0.9), 1, L=10)  # type: ignore[arg-type]
+
+
+@pytest.mark.heavy
+def test_a_guided_march_reaches_the_same_state_in_fewer_iterations(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A period started from the one before (nearly periodic) ends where the
+    unguided period ends, to the stages' Newton tolerance, with fewer
+    evaluations of the equations; so does the exponent of a settled state."""
+    import pyanalysis.pde.base as pde_base
+    import pyanalysis.pde.scheme as scheme
+
+    params = BedParameters(gamma=1.2, R=1.0)
+    grid = Grid(100, 200)
+    y, _, _ = march(hydrostatic_state(params, grid.nz), params, grid, periods=6)
+    _, states, stages = march(y, params, grid, record=True)
+    calls = {"n": 0}
+    honest = scheme.right_hand_side
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        calls["n"] += 1
+        return honest(*args)
+
+    monkeypatch.setattr(scheme, "right_hand_side", counted)
+    plain, _, _ = march(states[-1], params, grid)
+    unguided, calls["n"] = calls["n"], 0
+    guided, _, _ = march(states[-1], params, grid, guide=(states, stages))
+    assert np.max(np.abs(guided - plain)) <= 1e-11 * np.max(np.abs(plain))
+    assert calls["n"] < 0.7 * unguided
+    monkeypatch.setattr(scheme, "right_hand_side", honest)
+
+    k = math.pi / 10.0
+    with_guide = floquet_modes(periodic_state(params, grid), k, count=1).leading.exponent
+    monkeypatch.setattr(pde_base, "GUIDED", 0.0)
+    without = floquet_modes(periodic_state(params, grid), k, count=1).leading.exponent
+    assert with_guide == pytest.approx(without, rel=1e-8)
+
+
+@pytest.mark.heavy
+def test_growth_along_a_trajectory_is_the_floquet_exponent_of_a_periodic_state() -> None:
+    """About a state that repeats, the growth of a perturbation carried period
+    by period settles to the leading multiplier's (power iteration against
+    Arnoldi): every period's at k = 0 (a real multiplier), on average at
+    k = pi/L (a complex pair: the growth of one period beats); the probe repeats."""
+    from pyanalysis.pde.doubling import trajectory
+
+    params = BedParameters(gamma=1.2, R=1.0)
+    grid = Grid(48, 208)
+    base = settled_state(params, grid)
+    run = trajectory(params, grid, [0.0, math.pi / 10.0], 40, transient=0,
+                     start=base.states[0])
+    assert np.ptp(run.probe) < 1e-6 * np.max(np.abs(run.probe))
+    exponents = [floquet_modes(base, k, count=2, uniform=k == 0).leading for k in run.ks]
+    assert exponents[0].kind == "real positive" and exponents[1].kind == "complex"
+    assert run.growth[0, -1] / (2 * math.pi) == pytest.approx(exponents[0].exponent, rel=1e-6)
+    late = run.growth[1, 8:].mean() / (2 * math.pi)
+    assert late == pytest.approx(exponents[1].exponent, rel=0.03)
+    mean, error = run.exponent(1)
+    assert error < 0.1 * abs(mean)
+
+
+def test_a_doubling_search_bisects_where_the_leading_multiplier_leaves_the_unit_circle(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """With a stand-in for the states and multipliers: a real negative
+    multiplier -(0.5 + (H - 10)/6) crosses -1 at H = 13 exactly, and above
+    H = 14 only a period-two state is found.  The search brackets the
+    crossing to the tolerance and interpolates it; each height after the
+    first starts from a state of the nearest one before."""
+    from pyanalysis.pde import doubling
+    from pyanalysis.pde.floquet import FloquetMode
+
+    starts: list[float | None] = []
+
+    def state(params, grid, start=None, max_periods=400):  # type: ignore[no-untyped-def]
+        starts.append(None if start is None else float(start[0]))
+        periods = 2 if params.H > 14 else 1
+        return SimpleNamespace(periods=periods, states=np.full((1, 2 * grid.nz - 1), params.H))
+
+    def modes(base, k, count=4, uniform=False):  # type: ignore[no-untyped-def]
+        H = base.states[0, 0]
+        mu = -(0.5 + (H - 10.0) / 6.0)
+        return SimpleNamespace(modes=(FloquetMode(complex(mu), 0.0, "real negative"),
+                                      FloquetMode(0.2 + 0j, 0.0, "real positive")))
+
+    monkeypatch.setattr(doubling, "settled_state", state)
+    monkeypatch.setattr(doubling, "floquet_modes", modes)
+    result = doubling.pde_doubling(BedParameters(gamma=1.2, R=1.0), 10.0, 20.0, 0.5, 3, 0.1)
+    assert result.found and result.bracket[1] - result.bracket[0] <= 0.5
+    assert result.bracket[0] < 13.0 < result.bracket[1]
+    assert result.H_pd == pytest.approx(13.0, abs=1e-9)
+    assert "real negative" in result.message
+    assert [s.periods for s in result.samples[:3]] == [1, 2, 2]
+    assert starts[0] is None and all(s is not None for s in starts[1:])
+
+
+def test_a_state_moved_to_another_grid_keeps_its_mass_and_its_profile() -> None:
+    from pyanalysis.pde.base import regrid
+
+    nz = 40
+    z = (np.arange(nz) + 0.5) / nz
+    faces = np.arange(1, nz) / nz
+    y = np.empty(2 * nz - 1)
+    y[0::2], y[1::2] = 2.0 - z, np.sin(np.pi * faces)
+    assert np.allclose(regrid(y, nz), y, rtol=1e-15, atol=0.0)
+    finer = regrid(y, 3 * nz)
+    assert finer[0::2].mean() == pytest.approx(y[0::2].mean(), rel=1e-14)
+    # A linear density stays linear (inside the old cell centres); the
+    # velocity is the sine to the interpolation's second order
+    inside = (np.arange(3 * nz) + 0.5) / (3 * nz)
+    ok = (inside > z[0]) & (inside < z[-1])
+    assert np.allclose(finer[0::2][ok], (2.0 - inside[ok]) * finer[0::2].mean()
+                       / (2.0 - inside).mean(), rtol=2e-3)
+    assert np.max(np.abs(finer[1::2] - np.sin(np.pi * np.arange(1, 3 * nz) / (3 * nz)))) < 1e-2
