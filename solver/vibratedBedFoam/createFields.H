@@ -49,24 +49,6 @@ const fluxReconstruction reconstruct(mesh);
 
 volScalarField psi("psi", bed.psi(rho));
 
-// The enthalpy of the closure, de = dP/rho: the velocity form's pressure
-// variable, with the boundary conditions of p.
-volScalarField e
-(
-    IOobject
-    (
-        "e",
-        runTime.timeName(),
-        mesh,
-        IOobject::NO_READ,
-        IOobject::NO_WRITE
-    ),
-    mesh,
-    dimensionedScalar(sqr(dimVelocity), Zero),
-    p.boundaryField().types()
-);
-mesh.setFluxRequired(e.name());
-
 // The form of the velocity equation (the header compares the two):
 // pimple.dict() is fvSolution's PIMPLE, where numerics live.
 enum class equationForm { velocity, momentum };
@@ -82,6 +64,27 @@ const equationForm form = equationFormNames.getOrDefault
     equationForm::momentum
 );
 Info<< "Equation form: " << equationFormNames[form] << nl << endl;
+
+// The enthalpy of the closure, de = dP/rho: the velocity form's pressure
+// variable, with the boundary conditions of p.  Its values follow from rho;
+// it is written for its wall gradients, which the first predictor of a
+// restart takes from the step before, as the uninterrupted run does.
+const bool velocityForm = form == equationForm::velocity;
+volScalarField e
+(
+    IOobject
+    (
+        "e",
+        runTime.timeName(),
+        mesh,
+        velocityForm ? IOobject::READ_IF_PRESENT : IOobject::NO_READ,
+        velocityForm ? IOobject::AUTO_WRITE : IOobject::NO_WRITE
+    ),
+    mesh,
+    dimensionedScalar(sqr(dimVelocity), Zero),
+    p.boundaryField().types()
+);
+mesh.setFluxRequired(e.name());
 
 // The velocity form's face velocities keep their own history with the
 // coefficients of ddt(U) (eEqn.H): Euler, or backward.
