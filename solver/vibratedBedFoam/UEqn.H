@@ -12,6 +12,8 @@ if (pimple.firstIter())
 
 K = 0.5*magSqr(U);
 K.correctBoundaryConditions();
+Uadvected = U;
+Uadvected.correctBoundaryConditions();
 
 tmp<fvVectorMatrix> tUEqn
 (
@@ -21,7 +23,7 @@ tmp<fvVectorMatrix> tUEqn
     (
         mesh.Sf()*fvc::interpolate(K, phiv, "interpolate(K)")
     )
-  + (U ^ fvc::curl(U))
+  + (U ^ fvc::curl(Uadvected))
 );
 fvVectorMatrix& UEqn = tUEqn.ref();
 

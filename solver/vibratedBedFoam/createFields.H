@@ -133,13 +133,13 @@ if (form == equationForm::velocity)
 // K of its neighbour (a falling layer, K = w^2/2, pushed into the plate),
 // while its enthalpy force, balanced on the wall face, counts only the
 // interior face.
-wordList KPatchTypes(mesh.boundary().size(), zeroGradientFvPatchScalarField::typeName);
+wordList advectionPatchTypes(mesh.boundary().size(), zeroGradientFvPatchScalarField::typeName);
 forAll(mesh.boundary(), patchi)
 {
     const word& patchType = mesh.boundary()[patchi].type();
     if (polyPatch::constraintType(patchType))
     {
-        KPatchTypes[patchi] = patchType;  // cyclic, empty, processor
+        advectionPatchTypes[patchi] = patchType;  // cyclic, empty, processor
     }
 }
 volScalarField K
@@ -147,10 +147,23 @@ volScalarField K
     IOobject("K", runTime.timeName(), mesh),
     mesh,
     dimensionedScalar(sqr(dimVelocity), Zero),
-    KPatchTypes
+    advectionPatchTypes
 );
 K = 0.5*magSqr(U);
 K.correctBoundaryConditions();
+
+// The velocity whose curl the advection takes, with its cell values at the
+// walls as K has them, so that grad(K) and U x curl(U) remain the two halves
+// of (U.grad)U in a cell next to a no-slip wall; the wall's shear belongs
+// to the viscous force.  With the wall's own velocity in the curl, the
+// wall cells' advection was off by about w^2/h: at R = 1000 (16 x 16,
+// no-slip) max|U| grew 2.4-fold in ten periods.
+volVectorField Uadvected
+(
+    IOobject("Uadvected", runTime.timeName(), mesh),
+    U,
+    advectionPatchTypes
+);
 
 // A two-level time scheme (backward) needs the previous time level too:
 // written with every time, it lets a restart continue with the same scheme
