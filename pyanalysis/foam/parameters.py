@@ -37,6 +37,7 @@ __all__ = [
     "FACE_DENSITY_SCHEMES",
     "FORMULATIONS",
     "TIME_SCHEMES",
+    "VELOCITY_FORM_MAX_CO",
     "LARGE",
     "GAMMA_LIMIT",
     "MAX_LABEL",
@@ -66,6 +67,10 @@ FORMULATIONS: tuple[Formulation, ...] = get_args(Formulation)
 #: paper writes it (its shocks keep the model's jumps): system/equationForm.
 EquationForm = Literal["momentum", "velocity"]
 EQUATION_FORMS: tuple[EquationForm, ...] = get_args(EquationForm)
+#: The largest flow Courant limit of the velocity form, whose advection is
+#: explicit: the Courant extreme (16 x 16, maxAcousticCo 10) stays bounded at
+#: maxCo 1 and 2 and empties a cell at 4.  The solver refuses the same.
+VELOCITY_FORM_MAX_CO = 1.0
 #: Time schemes (ddtSchemes default): the template's system/timeScheme files.
 TimeScheme = Literal["Euler", "backward", "CrankNicolson"]
 TIME_SCHEMES: tuple[TimeScheme, ...] = get_args(TimeScheme)
@@ -197,6 +202,11 @@ def _check_combinations(p: Mapping[str, Any]) -> None:
     if form == "velocity" and scheme is not None and scheme not in ("Euler", "backward"):
         raise ParameterError("timeScheme", scheme, "Euler | backward with equationForm velocity",
                              "its face velocities keep a history of one or two old levels")
+    max_co = p.get("maxCo")
+    if form == "velocity" and max_co is not None and max_co > VELOCITY_FORM_MAX_CO:
+        raise ParameterError("maxCo", max_co, f"0 < maxCo <= {VELOCITY_FORM_MAX_CO:g} with equationForm"
+                             " velocity", "its advection is explicit (the acoustic limit maxAcousticCo"
+                             " is not bound by this)")
     periods, start = p.get("periods"), p.get("averageFrom")
     if periods is not None and start is not None and start >= periods:
         raise ParameterError("averageFrom", start, f"0 <= averageFrom < periods = {periods}")
@@ -225,7 +235,8 @@ def check_parameters(params: Mapping[str, Any]) -> dict[str, Any]:
     ParameterError
         For an unknown name, a value out of its range, or a combination that
         the model does not allow (``b rho0 >= 1``, ``averageFrom >= periods``,
-        ``timeScheme CrankNicolson`` with ``equationForm velocity``).
+        ``timeScheme CrankNicolson`` or ``maxCo`` above
+        :data:`VELOCITY_FORM_MAX_CO` with ``equationForm velocity``).
     """
     checked = {name: _check_entry(name, value) for name, value in params.items()}
     _check_combinations(checked)

@@ -61,7 +61,7 @@ const equationForm form = equationFormNames.getOrDefault
 (
     "equationForm",
     pimple.dict(),
-    equationForm::momentum
+    equationForm::velocity
 );
 Info<< "Equation form: " << equationFormNames[form] << nl << endl;
 

@@ -2,6 +2,15 @@ const bool adjustTimeStep =
     runTime.controlDict().getOrDefault("adjustTimeStep", false);
 const scalar maxCo =
     runTime.controlDict().getOrDefault<scalar>("maxCo", 1);
+// The velocity form's advection is explicit: bounded at maxCo 2 in the
+// extreme of pyanalysis.experiments.extremes, a cell emptied at 4
+if (form == equationForm::velocity && maxCo > 1)
+{
+    FatalErrorInFunction
+        << "maxCo " << maxCo << " is out of range: equationForm velocity"
+        << " takes 0 < maxCo <= 1 (its advection is explicit)"
+        << exit(FatalError);
+}
 const scalar maxAcousticCo =
     runTime.controlDict().getOrDefault<scalar>("maxAcousticCo", GREAT);
 const scalar maxDeltaT =

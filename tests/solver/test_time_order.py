@@ -53,8 +53,13 @@ def run_wave(tmp_path: Path, kind: str, scheme: str, steps: int) -> np.ndarray:
     if kind == "sound":
         write_internal_field(case, "rho", np.repeat(1 + 1e-3 * profile, 2))
     else:
+        # In the linear regime: at 1e-2 the velocity form's face K (upwind-
+        # biased along a face velocity that is zero but for round-off) switches
+        # side from run to run, a nonlinear O(amplitude^2 h^2) change that
+        # stops the differences at 1e-9 (orders 2.00, 1.79, 1.19 from 25 to
+        # 400 steps; central K: 2.00, 2.00, 2.00).  At 1e-3: 2.00, 2.00, 2.00.
         velocity = np.zeros((2 * NZ, 3))
-        velocity[:, 0] = np.repeat(1e-2 * np.sin(math.pi * cell_heights(NZ) / H), 2)
+        velocity[:, 0] = np.repeat(1e-3 * np.sin(math.pi * cell_heights(NZ) / H), 2)
         write_internal_field(case, "U", velocity)
     run_case(case)
     return read_field(case, list_times(case)[-1], "rho" if kind == "sound" else "U")
@@ -63,9 +68,10 @@ def run_wave(tmp_path: Path, kind: str, scheme: str, steps: int) -> np.ndarray:
 @pytest.mark.parametrize("kind", ["sound", "shear"])
 def test_backward_is_second_order_in_time_where_euler_is_first(tmp_path: Path,
                                                                kind: str) -> None:
-    """Measured: sound 2.11, 2.09 (backward) against 0.57, 0.78 (Euler, whose
-    damping omega^2 dt/2 is not yet asymptotic); shear 2.00, 2.00 against
-    1.00, 1.00."""
+    """Measured in the velocity form: sound 2.20, 2.16 (backward) against
+    0.57, 0.78 (Euler, whose damping omega^2 dt/2 is not yet asymptotic);
+    shear 2.00, 2.00 against 1.00, 1.00.  (The momentum form: sound 2.11,
+    2.09, shear 2.00, 2.00.)"""
     backward = time_orders([run_wave(tmp_path, kind, "backward", n) for n in STEPS])
     euler = time_orders([run_wave(tmp_path, kind, "Euler", n) for n in STEPS])
     assert min(backward) > 1.8

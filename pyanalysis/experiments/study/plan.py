@@ -18,7 +18,7 @@ __all__ = [
     "StudyRun",
     "BASE_NUMERICS",
     "EULER_NUMERICS",
-    "VELOCITY_NUMERICS",
+    "MOMENTUM_NUMERICS",
     "TIME_REFINEMENT",
     "TIME_SERIES",
     "mesh_series",
@@ -29,12 +29,12 @@ logger = logging.getLogger(__name__)
 
 #: The numerics that each variation departs from: the template's (64 x 64,
 #: Courant limits 0.5 and 2, backward in time with two outer correctors,
-#: the momentum form, linearUpwind, limitedLinear, transonic, two correctors,
+#: the velocity form, linearUpwind, limitedLinear, transonic, two correctors,
 #: solver tolerance 1e-10), with the time-step cap loose enough that only the Courant limits
 #: set the step.
 BASE_NUMERICS: dict[str, Any] = {
     "nx": 64, "nz": 64, "maxCo": 0.5, "maxAcousticCo": 2.0, "samplesPerPeriod": 5,
-    "timeScheme": "backward", "nOuterCorrectors": 2, "equationForm": "momentum",
+    "timeScheme": "backward", "nOuterCorrectors": 2, "equationForm": "velocity",
     "convectionScheme": "linearUpwind", "faceDensityScheme": "limitedLinear",
     "formulation": "transonic", "nCorrectors": 2, "solverTolerance": 1e-10}
 
@@ -42,9 +42,9 @@ BASE_NUMERICS: dict[str, Any] = {
 #: corrector.  Its mesh series and time refinement run beside the default's.
 EULER_NUMERICS: dict[str, Any] = {"timeScheme": "Euler", "nOuterCorrectors": 1}
 
-#: The velocity equation in the model's own form.  Its mesh series runs
-#: beside the default's.
-VELOCITY_NUMERICS: dict[str, Any] = {"equationForm": "velocity"}
+#: The momentum form (rho U conserved), the template's default before the
+#: velocity form.  Its mesh series runs beside the default's.
+MOMENTUM_NUMERICS: dict[str, Any] = {"equationForm": "momentum"}
 
 #: Courant limits divided by these in the time refinement at a fixed mesh.
 TIME_REFINEMENT = (1, 2, 4, 8)
@@ -62,7 +62,7 @@ class StudyRun:
     scene : str
         The scene whose physics the case takes (``cases/<scene>``).
     group : str
-        What the run varies: mesh (and mesh velocity, mesh Euler), time backward and time
+        What the run varies: mesh (and mesh momentum, mesh Euler), time backward and time
         Euler (the step alone refined), time scheme, Courant, convection,
         correctors, face density, formulation, tolerance or preset.
     label : str
@@ -126,8 +126,8 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
     at_middle = base | {"nx": middle, "nz": middle}
     variations: list[tuple[str, str, dict[str, Any]]] = [
         ("mesh", f"{n}x{n}", base | {"nx": n, "nz": n}) for n in meshes]
-    variations += [("mesh velocity", f"{n}x{n} velocity",
-                    base | VELOCITY_NUMERICS | {"nx": n, "nz": n}) for n in meshes]
+    variations += [("mesh momentum", f"{n}x{n} momentum",
+                    base | MOMENTUM_NUMERICS | {"nx": n, "nz": n}) for n in meshes]
     variations += [("mesh Euler", f"{n}x{n} Euler", base | EULER_NUMERICS | {"nx": n, "nz": n})
                    for n in meshes]
     # The time step alone refined: the mesh held, both Courant limits divided
