@@ -34,6 +34,7 @@ from pyanalysis.campaign.plan import CaseSpec
 from pyanalysis.campaign.run import run_campaign
 from pyanalysis.errors import check_choice, check_positive
 from pyanalysis.foam.case import read_parameters
+from pyanalysis.foam.parameters import VELOCITY_FORM_MAX_CO
 from pyanalysis.foam.fields import find_non_finite
 from pyanalysis.foam.tables import read_extrema, read_total_mass
 
@@ -77,7 +78,12 @@ EXTREME_CASES: dict[str, dict[str, Any]] = {
     "b rho0 0.9": {"b": 0.9} | _COARSE,
     "b rho0 0.99": {"b": 0.99} | _COARSE,
     "mesh 4x4": _COARSE | {"nx": 4, "nz": 4},
-    "Courant 10": {"maxCo": 10.0, "maxAcousticCo": 10.0, "samplesPerPeriod": 1} | _COARSE,
+    # The velocity form (the default) takes a flow limit up to 1: its
+    # advection is explicit; the momentum form takes 10
+    "acoustic Courant 10": {"maxCo": VELOCITY_FORM_MAX_CO, "maxAcousticCo": 10.0,
+                            "samplesPerPeriod": 1} | _COARSE,
+    "Courant 10 momentum": {"equationForm": "momentum", "maxCo": 10.0, "maxAcousticCo": 10.0,
+                                  "samplesPerPeriod": 1} | _COARSE,
     "500 periods": _COARSE | {"periods": 500, "averageFrom": 400, "writeEvery": 100},
 }
 

@@ -25,15 +25,8 @@ Description
 
     Two forms of the velocity equation (equationForm in fvSolution's PIMPLE):
 
-    momentum (the default): d(rho U)/dt + div(rho U U) = ..., pressure-based
-    PIMPLE with the transonic pressure equation of rhoPimpleFoam.  The scene
-    is strongly compressible (shocks cross the box twice a period, Mach
-    numbers above 1, density ratios near 40): the transonic form carries the
-    face density by an upwind-biased convection of P, which stays bounded
-    there, and it allows acoustic Courant numbers above 1.  Its captured
-    shocks keep the momentum flux rho U U + P across them.
-
-    velocity: the equation per unit mass, as the paper writes it,
+    velocity (the default): the equation per unit mass, as the paper writes
+    it,
 
         dU/dt + grad(|U|^2/2) - U x curl(U)
             = (drive(t) - g - lambda) z - grad(e) + nu [lap(U) + chi grad(div(U))]
@@ -49,10 +42,16 @@ Description
     Against the resolved 1D state at 64 cells in z it has the centre probe's
     phase to 0.004 rad where the momentum form is 0.22 rad off, and the
     landing layer's density to 0.5% where the momentum form is 21% short
-    (Gamma = 2; docs/pde.md).  It is not yet the default (docs/solver.md:
-    what it does not yet do): its advection is explicit, and at a flow
-    Courant limit of 10 or at R = 1000 it fails where the momentum form
-    stays bounded.
+    (Gamma = 2; docs/pde.md).  Its advection is explicit: it takes a flow
+    Courant limit maxCo of at most 1 (the acoustic limit is free).
+
+    momentum: d(rho U)/dt + div(rho U U) = ..., pressure-based PIMPLE with
+    the transonic pressure equation of rhoPimpleFoam, the default before
+    the velocity form.  The transonic form carries the face density by an
+    upwind-biased convection of P, which stays bounded through the scene's
+    shocks (Mach numbers above 1, density ratios near 40) at flow and
+    acoustic Courant numbers above 1.  Its captured shocks keep the momentum
+    flux rho U U + P across them, not the model's jumps.
 
     In both, the density is advanced by continuity with the final mass flux,
     so that the total mass is conserved to round-off, and P follows from the
@@ -70,7 +69,7 @@ Description
         p      | granular pressure P(rho); file gives BCs  | yes
         phi    | mass flux through the faces               | yes
         phiv   | volume flux (velocity form only)          | yes
-        e      | enthalpy of the closure (velocity form)   | no
+        e      | enthalpy of the closure (velocity form)   | yes
         rhoU   | mass-flux density, for period averages    | no
     \endtable
 

@@ -46,7 +46,8 @@ EXPECTED = {
     "b rho0 0.9": "bounded",
     "b rho0 0.99": "bounded",
     "mesh 4x4": "bounded",
-    "Courant 10": "bounded",
+    "acoustic Courant 10": "bounded",
+    "Courant 10 momentum": "bounded",
     "500 periods": "bounded",
 }
 

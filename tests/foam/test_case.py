@@ -49,6 +49,9 @@ def test_make_case_sets_parameters_through_the_dictionary(tmp_path: Path) -> Non
         (dict(solverTolerance=0), "solverTolerance"),
         (dict(solverTolerance=0.1), "solverTolerance"),  # looser than the first corrector's
         (dict(gamma=1.2), "gamma"),  # unknown name: the spelling is Gamma
+        # The velocity form (the default): explicit advection, one or two old levels
+        (dict(maxCo=1.5), "maxCo"),
+        (dict(timeScheme="CrankNicolson"), "timeScheme"),
     ],
 )
 def test_bad_parameters_fail_before_anything_is_written(tmp_path: Path, params: dict,

@@ -139,10 +139,12 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
     for label, numerics in (("Euler, 2 outer", {"timeScheme": "Euler"}),
                             ("backward, 1 outer", {"nOuterCorrectors": 1}),
                             ("backward, 3 outer", {"nOuterCorrectors": 3}),
-                            ("CrankNicolson 0.9", {"timeScheme": "CrankNicolson",
-                                                   "crankNicolsonCoeff": 0.9})):
+                            ("CrankNicolson 0.9, momentum form",
+                             MOMENTUM_NUMERICS | {"timeScheme": "CrankNicolson",
+                                                  "crankNicolsonCoeff": 0.9})):
         variations.append(("time scheme", label, at_middle | numerics))
-    for co, aco in ((0.2, 0.8), (0.5, 1.0), (1.0, 4.0), (2.0, 8.0), (4.0, 16.0)):
+    # The velocity form's flow limit is at most VELOCITY_FORM_MAX_CO = 1
+    for co, aco in ((0.2, 0.8), (0.5, 1.0), (1.0, 4.0), (1.0, 8.0), (1.0, 16.0)):
         variations.append(("Courant", f"Co {co:g} acoustic {aco:g}",
                            at_middle | {"maxCo": co, "maxAcousticCo": aco}))
     for scheme in ("upwind", "linear"):
