@@ -21,6 +21,14 @@ own settling), the solver's floor (where a decaying mode levels off at the
 level the solver's own asymmetries feed it, about 1e-6 here) and
 saturation (where a growing mode stops growing).  A fit that no window
 passes is no result.
+
+The RMS fit assumes one real multiplier.  Where the slowest mode is a
+complex pair (the PDE's at k = 2 pi/L between periodic sides turns by 0.37
+rad a period), its RMS beats, and a window picks part of a beat.
+:func:`fit_multiplier` needs no such assumption: sampled once a period at
+fixed phases, a perturbation that two multipliers carry obeys
+``a_k = p a_(k-1) + q a_(k-2)`` (linear prediction, Prony's method), and the
+roots of ``mu^2 = p mu + q`` are the multipliers, real or a pair.
 """
 
 from __future__ import annotations
@@ -40,6 +48,7 @@ __all__ = [
     "HISTORY_KINDS",
     "ODD_MODES",
     "signal_modes",
+    "mode_channels",
     "mode_signal",
     "per_period_rms",
     "FLOOR_DROP",
@@ -47,6 +56,9 @@ __all__ = [
     "solver_floor",
     "fit_growth",
     "classify_history",
+    "MultiplierFit",
+    "MULTIPLIER_PHASES",
+    "fit_multiplier",
 ]
 
 logger = logging.getLogger(__name__)
@@ -73,9 +85,9 @@ def signal_modes(m: int | None, periodic: bool) -> tuple[int, ...]:
     return (m,)
 
 
-def mode_signal(columns: Mapping[str, NDArray[np.float64]], m: int | None,
-                periodic: bool) -> tuple[str, NDArray[np.float64]]:
-    """The amplitude of the seeded density mode, from the box projections.
+def mode_channels(columns: Mapping[str, NDArray[np.float64]], m: int | None,
+                  periodic: bool) -> dict[int, list[NDArray[np.float64]]]:
+    """The signed projections of each mode in the growth signal.
 
     Parameters
     ----------
@@ -83,17 +95,17 @@ def mode_signal(columns: Mapping[str, NDArray[np.float64]], m: int | None,
         ``modeProjection``'s columns by name (``cos1(rho)``, ``sin1(rho)``, ...).
     m : int or None
         The seeded mode (wavenumber m pi/L); None for a seed odd about
-        x = L/2 in every mode, whose amplitude is then that of all the odd
-        modes written together (m = 1, 3 between walls; the sine parts of
-        m = 2, 4 in a periodic box).
+        x = L/2 in every mode (m = 1, 3 between walls; m = 2, 4 in a
+        periodic box: :func:`signal_modes`).
     periodic : bool
-        Cyclic side walls: a mode's phase is free, so its amplitude is that
-        of its cos and sin parts together; between walls only cos(m pi x/L)
-        has no flux through them.
+        Cyclic side walls: a seeded mode's phase is free, so it has a cos and
+        a sin part; an odd seed has only sin parts.  Between walls only
+        cos(m pi x/L) has no flux through them.
 
     Returns
     -------
-    description, amplitude
+    dict
+        By mode, its projections, each a linear function of the perturbation.
     """
     def column(name: str) -> NDArray[np.float64]:
         if name not in columns:
@@ -103,16 +115,31 @@ def mode_signal(columns: Mapping[str, NDArray[np.float64]], m: int | None,
 
     modes = signal_modes(m, periodic)
     if m is not None:
-        if periodic:
-            return (f"rho mode m = {m} over the box",
-                    np.hypot(column(f"cos{m}(rho)"), column(f"sin{m}(rho)")))
-        return f"rho mode m = {m} over the box", np.abs(column(f"cos{m}(rho)"))
-    odd = [f"{'sin' if periodic else 'cos'}{k}(rho)" for k in modes]
-    parts = [column(name) for name in odd if name in columns]
-    if not parts:
-        raise ParameterError("modes", sorted(columns), f"the odd modes {', '.join(odd)}")
-    return (f"rho odd about x = L/2 over the box ({', '.join(odd)})",
-            np.sqrt(np.sum(np.square(parts), axis=0)))
+        parts = ("cos", "sin") if periodic else ("cos",)
+        return {m: [column(f"{part}{m}(rho)") for part in parts]}
+    part = "sin" if periodic else "cos"
+    present = {k: [column(f"{part}{k}(rho)")] for k in modes if f"{part}{k}(rho)" in columns}
+    if not present:
+        raise ParameterError("modes", sorted(columns),
+                             "the odd modes " + ", ".join(f"{part}{k}(rho)" for k in modes))
+    return present
+
+
+def mode_signal(columns: Mapping[str, NDArray[np.float64]], m: int | None,
+                periodic: bool) -> tuple[str, NDArray[np.float64]]:
+    """The amplitude of the seeded density mode, from the box projections:
+    that of all the projections of :func:`mode_channels` written together.
+
+    Returns
+    -------
+    description, amplitude
+    """
+    channels = mode_channels(columns, m, periodic)
+    amplitude = np.sqrt(sum(np.square(c) for parts in channels.values() for c in parts))
+    if m is not None:
+        return f"rho mode m = {m} over the box", amplitude
+    odd = ", ".join(f"{'sin' if periodic else 'cos'}{k}(rho)" for k in channels)
+    return f"rho odd about x = L/2 over the box ({odd})", amplitude
 
 
 def per_period_rms(t: ArrayLike, amplitude: ArrayLike,
@@ -315,3 +342,171 @@ def classify_history(values: ArrayLike, tolerance: float = 0.1) -> str:
     if change < -tolerance:
         return "decaying"
     return "saturated"
+
+
+@dataclass(frozen=True)
+class MultiplierFit:
+    """The leading Floquet multiplier of a perturbation, from its samples once a period.
+
+    Attributes
+    ----------
+    exponent, stderr : float
+        ln|mu| per unit time and its jackknife standard error over the
+        window's periods; NaN when there is no result.
+    multiplier : complex
+        The leading multiplier mu (per period).
+    kind : str
+        ``real positive``, ``real negative`` or ``complex`` (as
+        :mod:`pyanalysis.pde.floquet` names them); empty without a result.
+    order : int
+        Multipliers in the model: 1, or 2 where a second one is needed.
+    residual : float
+        RMS of the prediction error relative to the RMS of the samples.
+    first_period, last_period : int
+        The window, 1-based and inclusive (0, 0 when none).
+    reason : str
+        Why there is no result; empty when there is one.
+    """
+
+    exponent: float
+    stderr: float
+    multiplier: complex
+    kind: str
+    order: int
+    residual: float
+    first_period: int
+    last_period: int
+    reason: str = ""
+
+    @property
+    def found(self) -> bool:
+        """Whether the window passed the quality test."""
+        return not self.reason
+
+
+#: Phases a period at which :func:`fit_multiplier` samples each channel.
+MULTIPLIER_PHASES = 16
+
+
+def _stroboscopic(t: NDArray[np.float64], channels: list[NDArray[np.float64]],
+                  period: float, phases: int) -> NDArray[np.float64]:
+    """Samples at ``phases`` fixed phases of every whole period: rows are periods
+    from the first whole one, columns the channels at each phase."""
+    first = math.ceil(t[0] / period * (1 - 1e-12))
+    last = math.floor(t[-1] / period * (1 + 1e-12))
+    offsets = (np.arange(phases) + 0.5) / phases * period
+    rows = [np.concatenate([np.interp(k * period + offsets, t, c) for c in channels])
+            for k in range(first, last)]
+    return np.array(rows).reshape(len(rows), len(channels) * phases)
+
+
+def _predict(samples: NDArray[np.float64], order: int,
+             drop: int | None = None) -> tuple[NDArray[np.float64], float, float]:
+    """Coefficients of ``a_k = sum_j c_j a_(k-j)``, j = 1 ... order, by least
+    squares over the rows of ``samples`` (each period's equations scaled by the
+    RMS of the row before, so that every period counts alike), their relative
+    RMS residual and the condition number of the design.  ``drop`` leaves out
+    the equations of one period (row ``order + drop``), for the jackknife."""
+    scale = np.sqrt(np.mean(samples[order - 1:-1] ** 2, axis=1))[:, None]
+    target = samples[order:] / scale
+    lagged = [samples[order - j:samples.shape[0] - j] / scale for j in range(1, order + 1)]
+    keep = np.ones(target.shape[0], dtype=bool)
+    if drop is not None:
+        keep[drop] = False
+    y = target[keep].ravel()
+    design = np.column_stack([lag[keep].ravel() for lag in lagged])
+    coef, *_ = np.linalg.lstsq(design, y, rcond=None)
+    residual = float(np.linalg.norm(y - design @ coef) / np.linalg.norm(y))
+    return coef, residual, float(np.linalg.cond(design))
+
+
+def _leading_root(coef: NDArray[np.float64]) -> complex:
+    roots = np.roots(np.concatenate([[1.0], -coef]))
+    return complex(roots[np.argmax(np.abs(roots))])
+
+
+def fit_multiplier(t: ArrayLike, channels: list[ArrayLike], period: float = 2 * math.pi,
+                   skip: int = 3, min_periods: int = 8, max_residual: float = 0.05,
+                   phases: int = MULTIPLIER_PHASES) -> MultiplierFit:
+    """The leading multiplier of one mode's projections, by linear prediction once a period.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, increasing.
+    channels : list of array_like, shape (n,)
+        Signed projections of one mode (e.g. its cos and sin parts): a linear
+        perturbation's, which all carry the same multipliers.
+    period : float
+        The drive period.
+    skip : int
+        Periods always left out at the start.
+    min_periods : int
+        The fewest periods in the window, ``>= 4``.  The window runs from
+        ``skip`` to the last period above the solver's floor
+        (:func:`solver_floor` of the per-period RMS, with :data:`FLOOR_MARGIN`).
+    max_residual : float
+        Largest RMS prediction error relative to the samples' RMS.
+    phases : int
+        Samples a period per channel.
+
+    Returns
+    -------
+    MultiplierFit
+        With one multiplier, or two where the second brings the prediction
+        error down by half or more and is well determined (a real multiplier
+        alone makes the two-term design singular).
+    """
+    time = np.asarray(t, dtype=float)
+    series = [np.asarray(c, dtype=float) for c in channels]
+    if not series or any(c.shape != time.shape for c in series) or time.ndim != 1:
+        raise ParameterError("channels", [c.shape for c in series],
+                             f"one or more arrays with one value per time, shape {time.shape}")
+    period = check_positive("period", period)
+    skip = check_integer("skip", skip, 0)
+    min_periods = check_integer("min_periods", min_periods, 4)
+    max_residual = check_positive("max_residual", max_residual)
+    phases = check_integer("phases", phases, 1)
+
+    def none(reason: str) -> MultiplierFit:
+        return MultiplierFit(math.nan, math.nan, complex(math.nan), "", 0, math.nan, 0, 0, reason)
+
+    samples = _stroboscopic(time, series, period, phases)
+    offset = math.ceil(time[0] / period * (1 - 1e-12))
+    rms = np.sqrt(np.mean(samples**2, axis=1)) if samples.size else np.zeros(0)
+    usable = np.isfinite(rms) & (rms > 0)
+    floor = solver_floor(rms)
+    if floor is not None:
+        usable &= rms > FLOOR_MARGIN * floor
+    first = max(skip - offset, 0)
+    last = first
+    while last < rms.size and usable[last]:
+        last += 1
+    if last - first < min_periods:
+        return none(f"fewer than {min_periods} whole periods after period {skip} above the "
+                    "solver's floor")
+    window = samples[first:last]
+
+    fits = {order: _predict(window, order) for order in (1, 2)}
+    two = fits[2][1] <= 0.5 * fits[1][1] and fits[2][2] < 1e8
+    order = 2 if two else 1
+    coef, residual, _ = fits[order]
+    if residual > max_residual:
+        return none(f"periods {offset + first + 1}-{offset + last} are not predicted to "
+                    f"{max_residual:g} by one or two multipliers (error {residual:.3g})")
+    mu = _leading_root(coef)
+    if abs(mu) == 0:
+        return none("the leading multiplier is zero")
+
+    leave_one_out = np.array([math.log(abs(_leading_root(_predict(window, order, k)[0]))) / period
+                              for k in range(window.shape[0] - order)])
+    n = leave_one_out.size
+    stderr = math.sqrt((n - 1) / n * float(np.sum((leave_one_out - leave_one_out.mean()) ** 2)))
+    if abs(mu.imag) > 1e-12 * abs(mu):
+        kind = "complex"
+    else:
+        kind = "real positive" if mu.real > 0 else "real negative"
+    logger.debug("multiplier fit: periods %d-%d, mu = %s, order %d", offset + first + 1,
+                 offset + last, mu, order)
+    return MultiplierFit(math.log(abs(mu)) / period, stderr, mu, kind, order, residual,
+                         offset + first + 1, offset + last)

@@ -18,15 +18,23 @@ from typing import Any, Protocol, TypedDict
 
 import numpy as np
 
-from pyanalysis.analysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
+from pyanalysis.analysis.growth import (
+    MultiplierFit,
+    classify_history,
+    fit_growth,
+    fit_multiplier,
+    mode_channels,
+    mode_signal,
+    per_period_rms,
+)
 from pyanalysis.analysis.seeding import Seed
 from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.fields import box_field, list_times, read_field
 from pyanalysis.foam.tables import read_mode_projection, read_total_mass
 from pyanalysis.measures.scene import MeanFlow, measure_scene
 
-__all__ = ["MEAN_FLOW_VTU", "Seeded", "GrowthRecord", "CaseMeasures", "growth_signal",
-           "measure_case", "export_mean_flow"]
+__all__ = ["MEAN_FLOW_VTU", "Seeded", "GrowthRecord", "MultiplierRecord", "CaseMeasures",
+           "growth_signal", "growth_multiplier", "measure_case", "export_mean_flow"]
 
 logger = logging.getLogger(__name__)
 
@@ -52,6 +60,22 @@ class GrowthRecord(TypedDict):
     period_rms: list[float]
 
 
+class MultiplierRecord(TypedDict):
+    """The leading multiplier by linear prediction (:func:`growth_multiplier`):
+    the mode it is of, and the fit (None where there is none)."""
+
+    m: int | None
+    exponent: float | None
+    stderr: float | None
+    modulus: float | None
+    turn_per_period: float | None
+    kind: str
+    order: int
+    first_period: int | None
+    last_period: int | None
+    no_result: str | None
+
+
 class CaseMeasures(TypedDict):
     """The measures of one sweep case, as its row of ``results.json`` holds them.
 
@@ -72,6 +96,7 @@ class CaseMeasures(TypedDict):
     growth_stderr: float | None
     growth_residual: float | None
     growth: GrowthRecord
+    multiplier: MultiplierRecord
     probe_omega: float
     probe_amplitude: float
     mach_max: float
@@ -92,20 +117,34 @@ class Seeded(Protocol):
 
 
 def growth_signal(run_dir: Path, seed: Seed | None,
-                  periodic: bool) -> tuple[str, np.ndarray, np.ndarray]:
-    """The seeded density mode's amplitude over the box at every step.
+                  periodic: bool) -> tuple[str, np.ndarray, np.ndarray, dict[int, list[np.ndarray]]]:
+    """The seeded density mode at every step.
 
     Returns
     -------
-    signal, t, amplitude
-        A description of the signal, the times and the amplitude: of mode
-        ``m`` for a ``mode`` seed, else of the modes odd about x = L/2
-        (:func:`pyanalysis.analysis.growth.mode_signal`).
+    signal, t, amplitude, channels
+        A description of the signal, the times, the amplitude (of mode ``m``
+        for a ``mode`` seed, else of the modes odd about x = L/2:
+        :func:`pyanalysis.analysis.growth.mode_signal`) and each mode's signed
+        projections (:func:`pyanalysis.analysis.growth.mode_channels`).
     """
     time, columns = read_mode_projection(run_dir)
     m = seed.m if seed is not None and seed.shape == "mode" else None
     signal, amplitude = mode_signal(columns, m, periodic)
-    return signal, time, amplitude
+    return signal, time, amplitude, mode_channels(columns, m, periodic)
+
+
+def growth_multiplier(t: np.ndarray, channels: dict[int, list[np.ndarray]],
+                      period: float) -> tuple[int | None, MultiplierFit]:
+    """The leading multiplier of the slowest-decaying mode of the signal: each
+    mode fitted alone (their multipliers differ), the largest exponent found."""
+    fits = {m: fit_multiplier(t, parts, period, skip=SKIP_PERIODS) for m, parts in channels.items()}
+    found = {m: f for m, f in fits.items() if f.found}
+    if not found:
+        m = next(iter(fits))
+        return m, fits[m]
+    m = max(found, key=lambda k: found[k].exponent)
+    return m, found[m]
 
 
 def export_mean_flow(run_dir: Path, time_name: str, mean: MeanFlow, nx: int, nz: int,
@@ -154,9 +193,10 @@ def measure_case(run_dir: Path, spec: Seeded | None = None) -> CaseMeasures:
     L, H = s["box"]["L"], s["box"]["H"]
     seed = spec.seed if spec is not None else None
 
-    signal, t, amplitude = growth_signal(run_dir, seed, params.periodic)
+    signal, t, amplitude, channels = growth_signal(run_dir, seed, params.periodic)
     ends, rms = per_period_rms(t, amplitude, params.period)
     fit = fit_growth(ends, rms, skip=SKIP_PERIODS)
+    mode, mult = growth_multiplier(t, channels, params.period)
 
     windows = s["settling"]["windows"]
     mass = read_total_mass(run_dir)
@@ -179,6 +219,14 @@ def measure_case(run_dir: Path, spec: Seeded | None = None) -> CaseMeasures:
         "growth": {"signal": signal, "first_period": fit.first_period,
                    "last_period": fit.last_period, "no_result": fit.reason,
                    "period_end_time": ends.tolist(), "period_rms": rms.tolist()},
+        "multiplier": {"m": mode if mult.found else None,
+                       "exponent": mult.exponent, "stderr": mult.stderr,
+                       "modulus": abs(mult.multiplier) if mult.found else None,
+                       "turn_per_period": abs(float(np.angle(mult.multiplier))) if mult.found else None,
+                       "kind": mult.kind, "order": mult.order,
+                       "first_period": mult.first_period or None,
+                       "last_period": mult.last_period or None,
+                       "no_result": mult.reason or None},
         "probe_omega": s["probe"]["omega_over_drive"], "probe_amplitude": s["probe"]["amplitude"],
         "mach_max": s["mach"]["max"], "density_ratio": s["density_ratio"]["max"],
         "mean_density_ratio": float(rho_mean.max() / rho_mean.min()),

@@ -7,7 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from pyanalysis.analysis.growth import classify_history, fit_growth, mode_signal, per_period_rms
+from pyanalysis.analysis.growth import (
+    classify_history,
+    fit_growth,
+    fit_multiplier,
+    mode_signal,
+    per_period_rms,
+)
 from pyanalysis.errors import ParameterError
 
 PERIOD = 2 * math.pi
@@ -107,3 +113,70 @@ def test_a_long_floor_does_not_outvote_a_shorter_decay() -> None:
     # A mode that stays near its start has no floor, however flat
     flat = 9e-4 * np.exp(-4e-4 * t)
     assert fit_growth(t, flat).exponent == pytest.approx(-4e-4, rel=1e-6)
+
+
+# --- The multiplier by linear prediction --------------------------------------
+
+PERIOD = 2 * math.pi
+
+
+def _times(periods: int = 40) -> np.ndarray:
+    """Unevenly spaced, as the solver's adaptive steps are."""
+    rng = np.random.default_rng(7)
+    return np.sort(np.concatenate([np.linspace(0, periods * PERIOD, 6001),
+                                   rng.uniform(0, periods * PERIOD, 2000)]))
+
+
+def test_a_complex_pair_is_found_where_the_rms_beats() -> None:
+    """A pair turning 0.37 rad a period (the PDE's at k = 2 pi/L between
+    periodic sides) with a faster mode beside it: the RMS beats, and no
+    window of it is an exponential; the prediction has both the modulus and
+    the turn."""
+    t = _times()
+    sigma, turn = -0.09, 0.37
+    shape = 1 + 0.5 * np.cos(t)  # the Floquet mode's own periodic part
+    cos_part = np.exp(sigma * t) * np.cos(turn * t / PERIOD + 0.3) * shape \
+        + 0.5 * np.exp(-0.2 * t) * np.sin(t)
+    sin_part = np.exp(sigma * t) * np.sin(turn * t / PERIOD + 0.3) * shape
+    fit = fit_multiplier(t, [cos_part, sin_part])
+    assert fit.found and fit.kind == "complex" and fit.order == 2
+    assert fit.exponent == pytest.approx(sigma, abs=1e-4)
+    assert abs(np.angle(fit.multiplier)) == pytest.approx(turn, abs=1e-3)
+    assert fit.stderr < 1e-3
+    ends, rms = per_period_rms(t, np.abs(cos_part))
+    assert not fit_growth(ends, rms, skip=10).found
+
+
+def test_two_real_multipliers_give_the_larger() -> None:
+    t = _times()
+    signal = np.exp(-0.04 * t) * (1 + 0.5 * np.cos(t)) + 3 * np.exp(-0.07 * t) * np.cos(t)
+    fit = fit_multiplier(t, [signal])
+    assert fit.found and fit.kind == "real positive"
+    assert fit.exponent == pytest.approx(-0.04, abs=1e-5)
+
+
+def test_one_real_multiplier_alone_is_order_one() -> None:
+    t = _times()
+    fit = fit_multiplier(t, [np.exp(0.02 * t) * (2 + np.sin(t))])
+    assert fit.found and fit.order == 1 and fit.kind == "real positive"
+    assert fit.exponent == pytest.approx(0.02, abs=1e-6)
+
+
+def test_the_window_ends_above_the_floor() -> None:
+    t = _times()
+    signal = np.exp(-0.1 * t) * (1 + 0.5 * np.cos(t)) + 1e-8 * np.sin(7.3 * t)
+    fit = fit_multiplier(t, [signal])
+    assert fit.found and fit.last_period < 40
+    assert fit.exponent == pytest.approx(-0.1, abs=1e-3)
+
+
+def test_noise_and_bad_input_are_no_result_or_named() -> None:
+    t = _times()
+    noise = np.random.default_rng(3).normal(size=t.size)
+    fit = fit_multiplier(t, [noise])
+    assert not fit.found and "not predicted" in fit.reason
+    assert not fit_multiplier(t[:500], [noise[:500]]).found  # under 8 periods
+    with pytest.raises(ParameterError, match="channels"):
+        fit_multiplier(t, [noise[:-1]])
+    with pytest.raises(ParameterError, match="min_periods"):
+        fit_multiplier(t, [noise], min_periods=2)
