@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -425,7 +425,7 @@ def _leading_root(coef: NDArray[np.float64]) -> complex:
     return complex(roots[np.argmax(np.abs(roots))])
 
 
-def fit_multiplier(t: ArrayLike, channels: list[ArrayLike], period: float = 2 * math.pi,
+def fit_multiplier(t: ArrayLike, channels: Sequence[ArrayLike], period: float = 2 * math.pi,
                    skip: int = 3, min_periods: int = 8, max_residual: float = 0.05,
                    phases: int = MULTIPLIER_PHASES) -> MultiplierFit:
     """The leading multiplier of one mode's projections, by linear prediction once a period.

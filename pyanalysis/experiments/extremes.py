@@ -34,8 +34,8 @@ from pyanalysis.campaign.plan import CaseSpec
 from pyanalysis.campaign.run import run_campaign
 from pyanalysis.errors import check_choice, check_positive
 from pyanalysis.foam.case import read_parameters
-from pyanalysis.foam.parameters import VELOCITY_FORM_MAX_CO
 from pyanalysis.foam.fields import find_non_finite
+from pyanalysis.foam.parameters import VELOCITY_FORM_MAX_CO
 from pyanalysis.foam.tables import read_extrema, read_total_mass
 
 __all__ = [

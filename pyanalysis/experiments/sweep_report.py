@@ -226,10 +226,13 @@ def modes_of(case: dict[str, Any]) -> tuple[int, ...]:
 
 
 def simulated_rate(case: dict[str, Any]) -> tuple[float | None, float | None]:
-    """A case's fitted growth exponent and its standard error in units of omega
-    (the fit is per unit of the case's time)."""
+    """A case's leading multiplier's exponent (linear prediction,
+    :func:`pyanalysis.measures.sweep.growth_multiplier`) and its standard
+    error, in units of omega (the fit is per unit of the case's time); None
+    without one (and for rows measured before the fit was recorded)."""
     omega = float(case["parameters"]["omega"])
-    value, err = case["growth_exponent"], case["growth_stderr"]
+    fit = case.get("multiplier") or {}
+    value, err = fit.get("exponent"), fit.get("stderr")
     return (None if value is None else value / omega, None if err is None else err / omega)
 
 

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from pyanalysis.analysis.growth import MULTIPLIER_PHASES
 from pyanalysis.analysis.onset_search import bifurcation_fit
 from pyanalysis.continuum import sound_speed
 from pyanalysis.errors import check_integer
@@ -117,7 +118,13 @@ def _method(report: SweepReport) -> list[str]:
             f"over the whole box ({'; '.join(signals)}), over the longest run of whole periods "
             f"after period {SKIP_PERIODS} that lies on an exponential "
             "(`pyanalysis.analysis.growth.fit_growth`); the periods of each fit are in the "
-            "sweep tables. Exponents are per unit time, in units of omega.", "",
+            "sweep tables. Set against the theories is the leading multiplier of the same "
+            "modes' signed projections, each mode alone, sampled at "
+            f"{MULTIPLIER_PHASES} phases of every period after period {SKIP_PERIODS} down to "
+            "the solver's floor, by linear prediction with one or two multipliers, so that a "
+            "complex pair is measured and not beaten "
+            "(`pyanalysis.analysis.growth.fit_multiplier`; its error is the jackknife's over "
+            "the periods). Exponents are per unit time, in units of omega.", "",
             "The theories are evaluated at each case's own parameters and for the "
             "wavenumbers its signal measures (k = m pi/L; the largest over them): the averaged "
             "theory's sigma_eff (eq. 11, a sign criterion, not a rate) and its rate (the "
@@ -135,13 +142,15 @@ def _theory_table(rows: list[dict[str, Any]], theories: list[TheoryPoint]) -> li
         return _fmt(value, ".4f") + (f" (m = {m})" if len(modes) > 1 and value is not None
                                      else "")
 
-    lines = ["| Gamma | simulated | +- | eq. 11 sigma_eff (max over q) | averaged rate | eq. 9 "
-             "| PDE of this model | PDE multiplier | simulated - PDE |", "|" + "---|" * 9]
+    lines = ["| Gamma | simulated | +- | simulated multiplier | eq. 11 sigma_eff (max over q) "
+             "| averaged rate | eq. 9 | PDE of this model | PDE multiplier | simulated - PDE |",
+             "|" + "---|" * 10]
     for row, t in zip(rows, theories):
         rate, err = simulated_rate(row)
         diff = rate - t.pde if rate is not None and t.pde is not None else None
+        fit = row.get("multiplier") or {}
         lines.append("| " + " | ".join([
-            _fmt(row["Gamma"], ".3f"), _fmt(rate, ".4f"), _fmt(err, ".1e"),
+            _fmt(row["Gamma"], ".3f"), _fmt(rate, ".4f"), _fmt(err, ".1e"), fit.get("kind") or "-",
             mode(t.sigma_eff, t.sigma_eff_m, t.modes), mode(t.averaged, t.averaged_m, t.modes),
             mode(t.eq9, t.eq9_m, t.modes), mode(t.pde, t.pde_m, t.modes), t.pde_kind,
             _fmt(diff, "+.4f")]) + " |")
@@ -288,14 +297,14 @@ def _comparison(report: SweepReport) -> list[str]:
 def _against_pde(side: str, rows: list[dict[str, Any]],
                  theories: list[TheoryPoint]) -> list[str]:
     """How far the clean simulated exponents lie from the PDE's, and from eq. 9's."""
-    pairs = [(simulated_rate(r)[0], t) for r, t in zip(rows, theories) if _clean(r)]
+    pairs = [(simulated_rate(r)[0], t) for r, t in zip(rows, theories)]
     pde = [(s, t.pde) for s, t in pairs if s is not None and t.pde is not None]
     if not pde:
-        return [f"- {side}: no clean exponent to set against the PDE."]
+        return [f"- {side}: no simulated multiplier to set against the PDE."]
     diff = np.array([s - p for s, p in pde])
     what = ("the slip box's PDE exponent (no-slip walls have no x-uniform state)"
             if side == "noSlip" else "the PDE exponent at the same k")
-    lines = [f"- {side}: over {len(pde)} clean exponents, simulated minus {what} is "
+    lines = [f"- {side}: over {len(pde)} simulated multipliers, simulated minus {what} is "
              f"{diff.min():+.4f} to {diff.max():+.4f} (median {np.median(diff):+.4f})."]
     eq9 = [(s, t.eq9) for s, t in pairs if s is not None and t.eq9 is not None]
     if eq9:
