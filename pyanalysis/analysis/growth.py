@@ -426,7 +426,7 @@ def _leading_root(coef: NDArray[np.float64]) -> complex:
 
 
 def fit_multiplier(t: ArrayLike, channels: Sequence[ArrayLike], period: float = 2 * math.pi,
-                   skip: int = 3, min_periods: int = 8, max_residual: float = 0.05,
+                   skip: int = 3, min_periods: int = 6, max_residual: float = 0.05,
                    phases: int = MULTIPLIER_PHASES) -> MultiplierFit:
     """The leading multiplier of one mode's projections, by linear prediction once a period.
 

@@ -4,7 +4,7 @@
 // conservation law d(w)/dt + d(K + e)/dz = ...: K and, in eEqn.H, the
 // enthalpy e enter as face values, so a captured shock keeps the model's
 // jump in K + e.  The advection is explicit, iterated by the outer
-// correctors; its face K is upwind-biased along the volume flux phiv.
+// correctors; its face K is interpolate(K) (central: fvSchemes says why).
 if (pimple.firstIter())
 {
     twoOldLevels = ddtUScheme == "backward" && U.nOldTimes() >= 2;
@@ -21,7 +21,7 @@ tmp<fvVectorMatrix> tUEqn
  ==
   - fvc::surfaceIntegrate
     (
-        mesh.Sf()*fvc::interpolate(K, phiv, "interpolate(K)")
+        mesh.Sf()*fvc::interpolate(K, "interpolate(K)")
     )
   + (U ^ fvc::curl(Uadvected))
 );

@@ -175,7 +175,7 @@ def test_noise_and_bad_input_are_no_result_or_named() -> None:
     noise = np.random.default_rng(3).normal(size=t.size)
     fit = fit_multiplier(t, [noise])
     assert not fit.found and "not predicted" in fit.reason
-    assert not fit_multiplier(t[:500], [noise[:500]]).found  # under 8 periods
+    assert not fit_multiplier(t[:400], [noise[:400]]).found  # under 6 periods
     with pytest.raises(ParameterError, match="channels"):
         fit_multiplier(t, [noise[:-1]])
     with pytest.raises(ParameterError, match="min_periods"):

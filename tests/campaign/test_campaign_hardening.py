@@ -123,7 +123,7 @@ def test_report_on_runs_too_short_to_fit_names_the_failed_case(tmp_path: Path) -
     out = tmp_path / "s"
     assert sweep("sweep", "--gamma", "0.9,1.2", "--mesh", "16x16", "--periods", "2",
                  "--out", str(out)).returncode == 0
-    diverging = plan_cases({"Gamma": [3.0]}, {"maxCo": 50, "maxAcousticCo": 500,
+    diverging = plan_cases({"Gamma": [3.0]}, {"equationForm": "momentum", "maxCo": 50, "maxAcousticCo": 500,
                                              "samplesPerPeriod": 2, "nx": 16, "nz": 16,
                                              "periods": 2, "averageFrom": 1, "writeEvery": 1})
     run_campaign(diverging, out / "diverging", measure_case, progress=False)

@@ -169,8 +169,9 @@ def test_killed_sweep_resumes_without_losing_or_repeating_cases(tmp_path: Path,
 
 
 def test_failing_case_is_recorded_and_the_others_finish(tmp_path: Path) -> None:
-    diverging = {"Gamma": 3.0, "maxCo": 50, "maxAcousticCo": 500, "samplesPerPeriod": 2,
-                 "nx": 16, "nz": 16, "periods": 4, "averageFrom": 1, "writeEvery": 1}
+    # The momentum form (the velocity form's maxCo is at most 1)
+    diverging = {"Gamma": 3.0, "equationForm": "momentum", "maxCo": 50, "maxAcousticCo": 500,
+                 "samplesPerPeriod": 2, "nx": 16, "nz": 16, "periods": 4, "averageFrom": 1, "writeEvery": 1}
     specs = [CaseSpec("diverging", {"Gamma": 3.0}, diverging),
              CaseSpec("fine0", {"Gamma": 0.9}, TINY | {"Gamma": 0.9}),
              CaseSpec("fine1", {"Gamma": 1.2}, TINY | {"Gamma": 1.2})]

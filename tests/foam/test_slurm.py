@@ -149,8 +149,10 @@ def test_a_sweep_through_slurm_gives_the_local_results_table(queue: OneNodeSlurm
 
 def test_a_job_cancelled_with_scancel_fails_its_case_only(queue: OneNodeSlurm,
                                                           tmp_path: Path) -> None:
-    # The diverging case stops with the solver's fatal error inside its job.
-    diverging = TINY | {"Gamma": 3.0, "maxCo": 50, "maxAcousticCo": 500, "samplesPerPeriod": 2}
+    # The diverging case stops with the solver's fatal error inside its job
+    # (the momentum form: the velocity form's maxCo is at most 1).
+    diverging = TINY | {"Gamma": 3.0, "equationForm": "momentum", "maxCo": 50,
+                        "maxAcousticCo": 500, "samplesPerPeriod": 2}
     specs = [CaseSpec("long", {"Gamma": 1.0}, TINY | {"Gamma": 1.0, "periods": 400}),
              CaseSpec("diverging", {"Gamma": 3.0}, diverging),
              CaseSpec("short", {"Gamma": 1.2}, TINY | {"Gamma": 1.2})]

@@ -52,7 +52,7 @@ def test_solver_stops_on_an_unphysical_initial_density(tmp_path: Path, b: float,
 
 def test_diverging_run_stops_with_a_named_failure(tmp_path: Path) -> None:
     """A time step far past any stability limit ends in a fatal error, never in NaNs."""
-    case = make_case(tmp_path / "case", Gamma=3.0, maxCo=50, maxAcousticCo=500,
+    case = make_case(tmp_path / "case", Gamma=3.0, equationForm="momentum", maxCo=50, maxAcousticCo=500,
                      samplesPerPeriod=2, nx=16, nz=16, periods=2, averageFrom=1, writeEvery=1)
     with pytest.raises(CaseFailed) as failure:
         run_case(case)

@@ -24,6 +24,7 @@ from pyanalysis.foam import (
     time_value,
     write_internal_field,
 )
+from pyanalysis.foam.parameters import VELOCITY_FORM_MAX_CO
 
 H = 10.0
 NZ = 32
@@ -53,13 +54,8 @@ def run_wave(tmp_path: Path, kind: str, scheme: str, steps: int) -> np.ndarray:
     if kind == "sound":
         write_internal_field(case, "rho", np.repeat(1 + 1e-3 * profile, 2))
     else:
-        # In the linear regime: at 1e-2 the velocity form's face K (upwind-
-        # biased along a face velocity that is zero but for round-off) switches
-        # side from run to run, a nonlinear O(amplitude^2 h^2) change that
-        # stops the differences at 1e-9 (orders 2.00, 1.79, 1.19 from 25 to
-        # 400 steps; central K: 2.00, 2.00, 2.00).  At 1e-3: 2.00, 2.00, 2.00.
         velocity = np.zeros((2 * NZ, 3))
-        velocity[:, 0] = np.repeat(1e-3 * np.sin(math.pi * cell_heights(NZ) / H), 2)
+        velocity[:, 0] = np.repeat(1e-2 * np.sin(math.pi * cell_heights(NZ) / H), 2)
         write_internal_field(case, "U", velocity)
     run_case(case)
     return read_field(case, list_times(case)[-1], "rho" if kind == "sound" else "U")
@@ -145,7 +141,7 @@ def bouncing_outputs(tmp_path: Path, scheme: str, outer: int, steps: int) -> tup
                      **(read_parameters(scene_dir("bouncing")).entries() | dict(
                          nx=16, nz=16, periods=12, averageFrom=8, writeEvery=4,
                          timeScheme=scheme, nOuterCorrectors=outer, samplesPerPeriod=steps,
-                         maxCo=100, maxAcousticCo=100)))
+                         maxCo=VELOCITY_FORM_MAX_CO, maxAcousticCo=100)))
     run_case(case)
     summary = measure_scene(case, "bouncing").summary
     return summary["probe"]["amplitude"], summary["mean_flow"]["A"]

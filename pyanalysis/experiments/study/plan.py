@@ -147,8 +147,10 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
     for co, aco in ((0.2, 0.8), (0.5, 1.0), (1.0, 4.0), (1.0, 8.0), (1.0, 16.0)):
         variations.append(("Courant", f"Co {co:g} acoustic {aco:g}",
                            at_middle | {"maxCo": co, "maxAcousticCo": aco}))
-    for scheme in ("upwind", "linear"):
-        variations.append(("convection", scheme, at_middle | {"convectionScheme": scheme}))
+    # div(phi,U) is the momentum form's: the velocity form's face K is central
+    for scheme in ("linearUpwind", "upwind", "linear"):
+        variations.append(("convection", f"{scheme}, momentum form",
+                           at_middle | MOMENTUM_NUMERICS | {"convectionScheme": scheme}))
     for n in (1, 3):
         variations.append(("correctors", f"nCorrectors {n}", at_middle | {"nCorrectors": n}))
     for scheme in ("upwind", "linear"):
