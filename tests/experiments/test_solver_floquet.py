@@ -23,7 +23,12 @@ from pyanalysis.measures.sweep import measure_case
 
 #: No-slip walls at Gamma = 2: at 16 x 16 the odd mode decays slowly
 #: (about -0.006 per unit time), a real multiplier just inside the unit circle.
-BOX = {"Gamma": 2.0, "sideWalls": "noSlip", "nx": 16, "nz": 16}
+#: The momentum form: there the seeded mode decays on one exponential down to
+#: its floor.  In the velocity form (docs/sweeps.md) Arnoldi gives -0.0111,
+#: the seeded run's per-period rate is -0.011 over periods 8-16 and then
+#: slows as the odd part nears its floor (1e-5), so a fit from period 11 on
+#: (-0.0101) measures the floor as much as the mode.
+BOX = {"Gamma": 2.0, "sideWalls": "noSlip", "nx": 16, "nz": 16, "equationForm": "momentum"}
 
 
 @pytest.mark.solver

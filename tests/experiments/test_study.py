@@ -21,11 +21,12 @@ def test_tiny_study(tmp_path: Path) -> None:
     results, interrupted = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
     assert not interrupted
     assert len(results) == len(plan)
-    # On 8 x 8 the largest Courant limit leaves too few steps to fit the
-    # probe's tone: recorded as a failure, the rest analysed without it.
+    # On 8 x 8 the central face density of the enthalpy equation empties a
+    # cell (the time step collapses, a named failure): recorded as a failure,
+    # the rest analysed without it.
     failed = {r["label"]: r["failed"] for r in results if "failed" in r}
-    assert set(failed) == {"Co 4 acoustic 16"}
-    assert all(reason.startswith("not measurable") for reason in failed.values())
+    assert set(failed) == {"linear"}
+    assert all("the run is dying" in reason for reason in failed.values())
     analysis = analyse_study(results)["convection"]
 
     mesh = [r for r in analysis["runs"] if r["group"] == "mesh"]

@@ -17,8 +17,8 @@ BED = {"Gamma": 1.3, "H": 10.0, "R": 1.0, "T": 10.0, "b": 0.0, "chi": 0.0, "rho0
 
 
 def case(seed: dict[str, Any] | None = None, **changes: Any) -> dict[str, Any]:
-    return {"parameters": BED | changes, "seed": seed, "growth_exponent": -0.1,
-            "growth_stderr": 0.01}
+    return {"parameters": BED | changes, "seed": seed, "growth_exponent": -0.2,
+            "growth_stderr": 0.02, "multiplier": {"exponent": -0.1, "stderr": 0.01}}
 
 
 def test_the_modes_are_those_the_growth_signal_measures() -> None:
@@ -29,8 +29,10 @@ def test_the_modes_are_those_the_growth_signal_measures() -> None:
 
 
 def test_a_rate_is_in_units_of_omega_whatever_the_case_time_unit() -> None:
+    """The report's simulated rate is the multiplier fit's, not the RMS fit's."""
     assert simulated_rate(case()) == (-0.1, 0.01)
     assert simulated_rate(case(omega=2.0)) == (-0.05, 0.005)
+    assert simulated_rate(case() | {"multiplier": None}) == (None, None)
 
 
 def run(capsys: pytest.CaptureFixture[str], *args: str) -> Any:

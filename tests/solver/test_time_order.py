@@ -24,7 +24,6 @@ from pyanalysis.foam import (
     time_value,
     write_internal_field,
 )
-from pyanalysis.foam.parameters import VELOCITY_FORM_MAX_CO
 
 H = 10.0
 NZ = 32
@@ -132,7 +131,11 @@ def test_a_runaway_speed_is_a_named_failure(tmp_path: Path) -> None:
 
 def bouncing_outputs(tmp_path: Path, scheme: str, outer: int, steps: int) -> tuple[float, float]:
     """Probe amplitude and A of the bouncing scene on 16 x 16, periods 8-12,
-    in ``steps`` steps a period (the Courant limits do not bind)."""
+    in ``steps`` steps a period (the Courant limits do not bind), in the
+    momentum form, where the numbers below were measured.  The velocity
+    form's backward (100, 200, 400, 800 steps): amplitude 2.9382, 2.9356,
+    2.9326, 2.9315, A 0.3080, 0.3056, 0.3043, 0.3037; its amplitude's first
+    halving moves it less than the second (not yet asymptotic)."""
     from pyanalysis.experiments.scenes import scene_dir
     from pyanalysis.foam import read_parameters
     from pyanalysis.measures.scene import measure_scene
@@ -141,7 +144,7 @@ def bouncing_outputs(tmp_path: Path, scheme: str, outer: int, steps: int) -> tup
                      **(read_parameters(scene_dir("bouncing")).entries() | dict(
                          nx=16, nz=16, periods=12, averageFrom=8, writeEvery=4,
                          timeScheme=scheme, nOuterCorrectors=outer, samplesPerPeriod=steps,
-                         maxCo=VELOCITY_FORM_MAX_CO, maxAcousticCo=100)))
+                         equationForm="momentum", maxCo=100, maxAcousticCo=100)))
     run_case(case)
     summary = measure_scene(case, "bouncing").summary
     return summary["probe"]["amplitude"], summary["mean_flow"]["A"]
