@@ -48,7 +48,8 @@ def main() -> int:
              "|" + "---|" * 11]
     for name, o in rows.items():
         m = o.measures
-        changed = ", ".join(f"{k} = {v:g}" for k, v in EXTREME_CASES[name].items())
+        changed = ", ".join(f"{k} = {v:g}" if isinstance(v, float | int) else f"{k} = {v}"
+                            for k, v in EXTREME_CASES[name].items())
         lines.append(f"| {name} | {changed} | **{o.kind}** | {_fmt(o.periods, '.2f')} | "
                      f"{o.wall_s:.1f} | {_fmt(m.get('rho_min'), '.3g')} | "
                      f"{_fmt(m.get('rho_max'), '.3g')} | {_fmt(m.get('U_max'), '.3g')} | "
