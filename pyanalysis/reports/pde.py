@@ -156,7 +156,7 @@ def plot_bifurcation(probes: dict[float, np.ndarray], path: str | Path,
     for H, values in sorted(probes.items()):
         ax.plot(np.full(len(values), H), values, "k.", ms=2)
     ax.set_xlabel("box height H")
-    ax.set_ylabel("w at mid-height, once a period (t = 0 mod 2 pi)")
+    ax.set_ylabel("w(H/2) at t = 0 mod 2 pi")
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     fig.tight_layout()
