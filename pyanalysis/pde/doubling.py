@@ -33,10 +33,17 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from pyanalysis.errors import ParameterError, check_in_range, check_integer, check_positive
+from pyanalysis.errors import (
+    ParameterError,
+    StageFailed,
+    check_in_range,
+    check_integer,
+    check_positive,
+)
 from pyanalysis.pde.base import regrid
 from pyanalysis.pde.floquet import FloquetMode, floquet_modes
-from pyanalysis.pde.params import MAX_GRID, BedParameters, Grid
+from pyanalysis.pde.maps import _REFINEMENTS
+from pyanalysis.pde.params import MAX_GRID, BedParameters, Grid, check_grid
 from pyanalysis.pde.stability import MAX_SCAN, settled_state
 
 __all__ = ["DoublingSample", "PdeDoubling", "Trajectory", "flip_multiplier", "pde_doubling",
@@ -174,13 +181,21 @@ def pde_doubling(params: BedParameters, low: float, high: float, tolerance: floa
         grid = Grid.resolving(at, fineness, max_grid)
         near = min(starts, key=lambda h: abs(h - H), default=None)
         start = None if near is None else regrid(starts[near], grid.nz)
-        try:
-            base = settled_state(at, grid, start=start, max_periods=max_periods)
-        except ParameterError as exc:
-            if exc.name != "max_periods":
-                raise
-            return record(DoublingSample(H, (grid.nz, grid.steps), 0, None, None, math.inf,
-                                         None))
+        # As a map's column does: where the step is too long for the landing,
+        # the same cells with half the step, twice at most
+        for halving in range(_REFINEMENTS + 1):
+            try:
+                base = settled_state(at, grid, start=start, max_periods=max_periods)
+                break
+            except StageFailed:
+                if halving == _REFINEMENTS:
+                    raise
+                grid = check_grid(Grid(grid.nz, 2 * grid.steps), max_grid)
+            except ParameterError as exc:
+                if exc.name != "max_periods":
+                    raise
+                return record(DoublingSample(H, (grid.nz, grid.steps), 0, None, None,
+                                             math.inf, None))
         if base.periods == 2:
             return record(DoublingSample(H, (grid.nz, grid.steps), 2, None, None, math.inf,
                                          None))
