@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -23,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from slurm_node import PARTITION, OneNodeSlurm, unavailable
+from slurm_node import PARTITION, OneNodeSlurm, cluster_for_this_process, unavailable
 
 from pyanalysis.campaign import plan_cases, read_results, run_campaign
 from pyanalysis.campaign.plan import CaseSpec
@@ -54,16 +53,8 @@ def slurm() -> Iterator[OneNodeSlurm]:
     reason = unavailable()
     if reason is not None:
         pytest.skip(reason)
-    with OneNodeSlurm() as cluster:
-        before = os.environ.get("SLURM_CONF")
-        os.environ.update(cluster.environ)
-        try:
-            yield cluster
-        finally:
-            if before is None:
-                os.environ.pop("SLURM_CONF")
-            else:
-                os.environ["SLURM_CONF"] = before
+    with cluster_for_this_process() as cluster:
+        yield cluster
 
 
 @pytest.fixture
@@ -158,8 +149,10 @@ def test_a_sweep_through_slurm_gives_the_local_results_table(queue: OneNodeSlurm
 
 def test_a_job_cancelled_with_scancel_fails_its_case_only(queue: OneNodeSlurm,
                                                           tmp_path: Path) -> None:
-    # The diverging case stops with the solver's fatal error inside its job.
-    diverging = TINY | {"Gamma": 3.0, "maxCo": 50, "maxAcousticCo": 500, "samplesPerPeriod": 2}
+    # The diverging case stops with the solver's fatal error inside its job
+    # (the momentum form: the velocity form's maxCo is at most 1).
+    diverging = TINY | {"Gamma": 3.0, "equationForm": "momentum", "maxCo": 50,
+                        "maxAcousticCo": 500, "samplesPerPeriod": 2}
     specs = [CaseSpec("long", {"Gamma": 1.0}, TINY | {"Gamma": 1.0, "periods": 400}),
              CaseSpec("diverging", {"Gamma": 3.0}, diverging),
              CaseSpec("short", {"Gamma": 1.2}, TINY | {"Gamma": 1.2})]
