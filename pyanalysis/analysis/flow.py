@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft
+import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
@@ -192,30 +193,59 @@ def _check_box(name: str, field: NDArray[np.float64]) -> None:
         raise ParameterError(name, "non-finite values", "finite values")
 
 
-def _box_poisson(rhs: NDArray[np.float64], dx: float, dz: float,
+def _box_poisson(rhs: NDArray[np.float64], x_faces: NDArray[np.float64], dz: float,
                  periodic_x: bool) -> NDArray[np.float64]:
     """Solve lap(psi) = rhs at cell centres, psi = 0 on the walls.
 
-    The type-II sine transform diagonalises the 5-point Laplacian with that
-    condition (its modes vanish half a cell outside the first and last
-    centre); along a periodic x the Fourier transform does.
+    The type-II sine transform diagonalises the 5-point Laplacian in z with
+    that condition (its modes vanish half a cell outside the first and last
+    centre); along a periodic x the Fourier transform does.  Between side
+    walls each z mode leaves a tridiagonal problem in x, solved on the
+    cells' own widths, so a mesh graded toward the walls is solved exactly
+    too (psi mirrored through each wall).
     """
     nz, nx = rhs.shape
     kz = np.pi * np.arange(1, nz + 1) / nz
+    lz = -(2 - 2 * np.cos(kz)) / dz**2
     if periodic_x:
+        dx = x_faces[1] - x_faces[0]
         kx = 2 * np.pi * np.fft.fftfreq(nx)
-    else:
-        kx = np.pi * np.arange(1, nx + 1) / nx
-    eigen = (-(2 - 2 * np.cos(kz))[:, None] / dz**2
-             - (2 - 2 * np.cos(kx))[None, :] / dx**2)
-    if periodic_x:
+        eigen = lz[:, None] - (2 - 2 * np.cos(kx))[None, :] / dx**2
         spectrum = scipy.fft.fft(scipy.fft.dst(rhs, type=2, axis=0), axis=1)
         return scipy.fft.idst(scipy.fft.ifft(spectrum / eigen, axis=1).real, type=2, axis=0)
-    return scipy.fft.idstn(scipy.fft.dstn(rhs, type=2) / eigen, type=2)
+    width = np.diff(x_faces)
+    centres = 0.5 * (x_faces[1:] + x_faces[:-1])
+    # Distances between neighbouring centres, the walls' mirror images included
+    gaps = np.concatenate([[2 * (centres[0] - x_faces[0])], np.diff(centres),
+                           [2 * (x_faces[-1] - centres[-1])]])
+    left, right = 1 / (width * gaps[:-1]), 1 / (width * gaps[1:])
+    # The mirror image carries -psi: twice the difference across a wall
+    diagonal = -left - right
+    diagonal[0] -= left[0]
+    diagonal[-1] -= right[-1]
+    spectrum = scipy.fft.dst(rhs, type=2, axis=0)
+    solution = np.empty_like(spectrum)
+    for k in range(nz):
+        bands = np.zeros((3, nx))
+        bands[0, 1:], bands[2, :-1] = right[:-1], left[1:]
+        bands[1] = lz[k] + diagonal
+        solution[k] = scipy.linalg.solve_banded((1, 1), bands, spectrum[k])
+    return scipy.fft.idst(solution, type=2, axis=0)
+
+
+def _faces(x_faces: ArrayLike | None, L: float, nx: int) -> NDArray[np.float64]:
+    if x_faces is None:
+        return np.linspace(0.0, L, nx + 1)
+    faces = np.asarray(x_faces, dtype=float)
+    if (faces.shape != (nx + 1,) or np.any(np.diff(faces) <= 0)
+            or not np.allclose(faces[[0, -1]], [0.0, L], rtol=0, atol=1e-12 * L)):
+        raise ParameterError("x_faces", faces.shape, f"{nx + 1} increasing positions from 0 to L")
+    return faces
 
 
 def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float,
-                    periodic_x: bool = False) -> NDArray[np.float64]:
+                    periodic_x: bool = False,
+                    x_faces: ArrayLike | None = None) -> NDArray[np.float64]:
     """Stream function of a mean 2D mass flux in a box.
 
     Parameters
@@ -227,6 +257,10 @@ def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float,
     periodic_x : bool
         True for periodic (cyclic) sides: psi is then periodic in x instead
         of 0 on the side walls, and carries a net drift along x, if any.
+    x_faces : array_like, shape (nx + 1,), optional
+        The cell faces along x, for a mesh graded toward the side walls
+        (:attr:`pyanalysis.foam.parameters.CaseParameters.x_faces`); uniform
+        cells by default.
 
     Returns
     -------
@@ -251,7 +285,8 @@ def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float,
     divergent remainder; :func:`solenoidal_residual` measures how large that
     remainder was.  The derivatives are second-order central differences
     (one-sided, also second order, next to a wall), the Poisson problem is
-    solved exactly by fast sine (and, for periodic sides, Fourier) transforms.
+    solved exactly by a fast sine transform in z and, along x, a Fourier
+    transform (periodic sides) or a tridiagonal solve per z mode.
     """
     fx = np.asarray(flux_x, dtype=float)
     fz = np.asarray(flux_z, dtype=float)
@@ -261,13 +296,15 @@ def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float,
     _check_box("flux_z", fz)
     L, H = check_positive("L", L), check_positive("H", H)
     nz, nx = fx.shape
-    dx, dz = L / nx, H / nz
+    faces, dz = _faces(x_faces, L, nx), H / nz
     if periodic_x:
-        dfz_dx = (np.roll(fz, -1, axis=1) - np.roll(fz, 1, axis=1)) / (2 * dx)
+        if not np.allclose(np.diff(faces), L / nx):
+            raise ParameterError("x_faces", "graded", "uniform cells with periodic_x")
+        dfz_dx = (np.roll(fz, -1, axis=1) - np.roll(fz, 1, axis=1)) / (2 * L / nx)
     else:
-        dfz_dx = np.gradient(fz, dx, axis=1, edge_order=2)
+        dfz_dx = np.gradient(fz, 0.5 * (faces[1:] + faces[:-1]), axis=1, edge_order=2)
     vorticity = np.gradient(fx, dz, axis=0, edge_order=2) - dfz_dx
-    return _box_poisson(vorticity, dx, dz, periodic_x)
+    return _box_poisson(vorticity, faces, dz, periodic_x)
 
 
 def stream_function_from_faces(face_flux_x: ArrayLike, depth: float) -> NDArray[np.float64]:
@@ -303,8 +340,10 @@ def stream_function_from_faces(face_flux_x: ArrayLike, depth: float) -> NDArray[
 
 
 def solenoidal_residual(flux_x: ArrayLike, flux_z: ArrayLike, psi: ArrayLike,
-                        L: float, H: float) -> float:
+                        L: float, H: float, x_faces: ArrayLike | None = None) -> float:
     """Relative size of the part of a flux that ``curl psi`` does not carry.
+
+    ``x_faces`` as for :func:`stream_function`.
 
     Returns
     -------
@@ -315,10 +354,11 @@ def solenoidal_residual(flux_x: ArrayLike, flux_z: ArrayLike, psi: ArrayLike,
     fx, fz = np.asarray(flux_x, dtype=float), np.asarray(flux_z, dtype=float)
     p = np.asarray(psi, dtype=float)
     nz, nx = p.shape
-    dx, dz = check_positive("L", L) / nx, check_positive("H", H) / nz
+    faces = _faces(x_faces, check_positive("L", L), nx)
+    dz = check_positive("H", H) / nz
     inner = (slice(1, -1), slice(1, -1))
     dx_part = fx - np.gradient(p, dz, axis=0, edge_order=2)
-    dz_part = fz + np.gradient(p, dx, axis=1, edge_order=2)
+    dz_part = fz + np.gradient(p, 0.5 * (faces[1:] + faces[:-1]), axis=1, edge_order=2)
     size = np.sqrt(np.mean(fx[inner]**2 + fz[inner]**2))
     if size == 0:
         return 0.0

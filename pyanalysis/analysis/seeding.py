@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass
 from typing import Any, Literal, get_args
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pyanalysis.errors import (
     ParameterError,
@@ -84,8 +84,9 @@ class Seed:
         return asdict(self)
 
 
-def _grid(nx: int, nz: int, L: float, H: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    x = (np.arange(nx) + 0.5) * L / nx
+def _grid(x_faces: NDArray[np.float64], nz: int,
+          H: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    x = 0.5 * (x_faces[1:] + x_faces[:-1])
     z = (np.arange(nz) + 0.5) * H / nz
     zz, xx = np.meshgrid(z, x, indexing="ij")
     return xx, zz
@@ -109,7 +110,7 @@ def _shape(seed: Seed, x: NDArray[np.float64], z: NDArray[np.float64],
 
 
 def seed_values(seed: Seed, nx: int, nz: int, L: float, H: float, rho0: float = 1.0,
-                ny: int = 1) -> NDArray[np.float64]:
+                ny: int = 1, x_faces: ArrayLike | None = None) -> NDArray[np.float64]:
     """The seeded initial field, one value (rho) or vector (U) per cell of the box.
 
     Parameters
@@ -122,6 +123,10 @@ def seed_values(seed: Seed, nx: int, nz: int, L: float, H: float, rho0: float = 
         Box width and height.
     rho0 : float
         The uniform density that the rho seed perturbs.
+    x_faces : array_like, shape (nx + 1,), optional
+        The cell faces along x of a mesh graded toward the side walls
+        (:attr:`pyanalysis.foam.parameters.CaseParameters.x_faces`); uniform
+        by default.
 
     Returns
     -------
@@ -140,7 +145,10 @@ def seed_values(seed: Seed, nx: int, nz: int, L: float, H: float, rho0: float = 
     """
     nx, nz, ny = (check_integer(n, v, 1) for n, v in (("nx", nx), ("nz", nz), ("ny", ny)))
     L, H, rho0 = check_positive("L", L), check_positive("H", H), check_positive("rho0", rho0)
-    x, z = _grid(nx, nz, L, H)
+    faces = np.linspace(0.0, L, nx + 1) if x_faces is None else np.asarray(x_faces, float)
+    if faces.shape != (nx + 1,):
+        raise ParameterError("x_faces", faces.shape, f"shape ({nx + 1},): nx + 1 faces")
+    x, z = _grid(faces, nz, H)
     f = _shape(seed, x, z, L)
     if seed.field == "rho":
         vertical = np.cos(seed.q * z)
@@ -156,7 +164,7 @@ def seed_values(seed: Seed, nx: int, nz: int, L: float, H: float, rho0: float = 
         else:
             psi = f * np.sin(q * z)
             u = np.gradient(psi, H / nz, axis=0)
-            w = -np.gradient(psi, L / nx, axis=1)
+            w = -np.gradient(psi, x[0], axis=1)
             peak = float(np.max(np.hypot(u, w)))
             u, w = u * seed.amplitude / peak, w * seed.amplitude / peak
         vec = np.stack([u, np.zeros_like(u), w], axis=-1)

@@ -138,7 +138,7 @@ def _make(making: Path, spec: CaseSpec, params: CaseParameters, out: Path,
     make_case(making, **spec.params)
     if spec.seed is not None:
         values = seed_values(spec.seed, params.nx, params.nz, params.width, params.height,
-                             params.rho0, params.ny if params.three_d else 1)
+                             params.rho0, params.ny if params.three_d else 1, params.x_faces)
         write_internal_field(making, spec.seed.field, values)
         logger.info("seeded %s: %s", spec.name, spec.seed)
     write_manifest(out, spec, params, command)

@@ -1,7 +1,8 @@
 """The mesh that blockMesh wrote, from ``constant/polyMesh`` (ASCII).
 
 Only what the measures need: the number of cells, the face addressing
-(owner, neighbour) and the extent of the points, all at full precision.
+(owner, neighbour) and the extent of the points, all at full precision; and
+the faces along x that blockMesh makes of ``sideWallGrading``.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from numpy.typing import NDArray
 
 from pyanalysis.errors import CorruptData
 
-__all__ = ["cell_count", "read_labels", "mesh_depth"]
+__all__ = ["cell_count", "read_labels", "read_points", "mesh_depth", "graded_faces"]
 
 logger = logging.getLogger(__name__)
 
@@ -46,13 +47,42 @@ def read_labels(case: str | Path, name: str) -> NDArray[np.int64]:
     return np.array(text[head.end():].split(")", 1)[0].split()[:count], dtype=np.int64)
 
 
-def mesh_depth(case: str | Path) -> float:
-    """The extent of the mesh in y: the depth of a 2D box, one cell deep."""
+def read_points(case: str | Path) -> NDArray[np.float64]:
+    """The mesh's points, shape (points, 3), from the ASCII ``points``."""
     path = _mesh(Path(case)) / "points"
     text = path.read_text()
     head = _LIST_HEAD.search(text)
     if head is None:
         raise CorruptData(f"{path}: no ASCII points")
+    count = int(head.group(1))
     body = text[head.end():].replace("(", " ").replace(")", " ").split()
-    y = np.array(body[: 3 * int(head.group(1))], dtype=float)[1::3]
-    return float(np.ptp(y))
+    return np.array(body[: 3 * count], dtype=float).reshape(count, 3)
+
+
+def mesh_depth(case: str | Path) -> float:
+    """The extent of the mesh in y: the depth of a 2D box, one cell deep."""
+    return float(np.ptp(read_points(case)[:, 1]))
+
+
+def graded_faces(length: float, cells: int, grading: float) -> NDArray[np.float64]:
+    """The face positions across a box graded toward both walls, as blockMesh makes them.
+
+    Each half of ``cells`` (an even number when ``grading`` > 1) expands
+    geometrically from its wall to the centre, the centre cell ``grading``
+    times as wide as the wall cell (system/blockMeshDict's two-section
+    ``simpleGrading``); ``grading`` 1 gives uniform cells.
+
+    Returns
+    -------
+    ndarray, shape (cells + 1,)
+        From 0 to ``length``, mirror-symmetric about ``length/2``.
+    """
+    if grading == 1:
+        return np.linspace(0.0, length, cells + 1)
+    half = cells // 2
+    if half < 2:
+        widths = np.ones(half)
+    else:
+        widths = grading ** (np.arange(half) / (half - 1))
+    left = np.concatenate([[0.0], np.cumsum(widths)]) / widths.sum() * (length / 2)
+    return np.concatenate([left, length - left[-2::-1]])

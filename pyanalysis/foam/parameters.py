@@ -3,8 +3,8 @@
 :data:`RANGES` is the one table of what each entry may be; a
 :class:`CaseParameters` is built only from values inside it, so everything
 that holds one can trust it, and it derives what the dictionaries derive
-(the drive period, the end time, the last write, the number of cells, the
-units of length, time and velocity).  Pure: no files here;
+(the drive period, the end time, the last write, the number of cells and
+their centres, the units of length, time and velocity).  Pure: no files here;
 :mod:`pyanalysis.foam.case` reads and writes the file.
 
 The solver checks the quantities it reads itself (constant/granularProperties,
@@ -21,7 +21,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
+import numpy as np
+from numpy.typing import NDArray
+
 from pyanalysis.errors import ParameterError, check_choice, check_in_range, check_integer
+from pyanalysis.foam.mesh import graded_faces
 from pyanalysis.units import Scales, scales
 
 __all__ = [
@@ -38,6 +42,7 @@ __all__ = [
     "FORMULATIONS",
     "TIME_SCHEMES",
     "VELOCITY_FORM_MAX_CO",
+    "MAX_SIDE_WALL_GRADING",
     "LARGE",
     "GAMMA_LIMIT",
     "MAX_LABEL",
@@ -84,6 +89,10 @@ LARGE = 1e6
 #: overflow in the linear solvers (a floating-point trap).  The solver checks
 #: the same bound.
 GAMMA_LIMIT = 1e3
+#: Largest ratio of the centre cell's width to the wall cell's along x
+#: (``sideWallGrading``); beyond it the wall cell, not the physics, would set
+#: the time step.
+MAX_SIDE_WALL_GRADING = 100.0
 #: OpenFOAM's labels have 32 bits here (WM_LABEL_SIZE): no more cells.
 MAX_LABEL = 2**31 - 1
 
@@ -155,6 +164,7 @@ RANGES: dict[str, Range] = {
     "nx": _COUNT,
     "nz": _COUNT,
     "sideWalls": Range("choice", choices=SIDE_WALLS),
+    "sideWallGrading": _real(1.0, MAX_SIDE_WALL_GRADING),
     "box": Range("choice", choices=BOXES),
     "W": _positive(),
     "ny": _COUNT,
@@ -207,6 +217,13 @@ def _check_combinations(p: Mapping[str, Any]) -> None:
         raise ParameterError("maxCo", max_co, f"0 < maxCo <= {VELOCITY_FORM_MAX_CO:g} with equationForm"
                              " velocity", "its advection is explicit (the acoustic limit maxAcousticCo"
                              " is not bound by this)")
+    grading, sides, nx = p.get("sideWallGrading"), p.get("sideWalls"), p.get("nx")
+    if grading is not None and grading > 1 and sides == "cyclic":
+        raise ParameterError("sideWallGrading", grading, "1 with sideWalls cyclic",
+                             "periodic sides have no wall layer to resolve")
+    if grading is not None and grading > 1 and nx is not None and nx % 2:
+        raise ParameterError("nx", nx, "an even number with sideWallGrading > 1",
+                             "each half of the box is graded toward its wall")
     periods, start = p.get("periods"), p.get("averageFrom")
     if periods is not None and start is not None and start >= periods:
         raise ParameterError("averageFrom", start, f"0 <= averageFrom < periods = {periods}")
@@ -236,7 +253,8 @@ def check_parameters(params: Mapping[str, Any]) -> dict[str, Any]:
         For an unknown name, a value out of its range, or a combination that
         the model does not allow (``b rho0 >= 1``, ``averageFrom >= periods``,
         ``timeScheme CrankNicolson`` or ``maxCo`` above
-        :data:`VELOCITY_FORM_MAX_CO` with ``equationForm velocity``).
+        :data:`VELOCITY_FORM_MAX_CO` with ``equationForm velocity``,
+        ``sideWallGrading`` > 1 with cyclic sides or an odd ``nx``).
     """
     checked = {name: _check_entry(name, value) for name, value in params.items()}
     _check_combinations(checked)
@@ -269,6 +287,7 @@ class CaseParameters:
     nx: int
     nz: int
     sideWalls: SideWalls
+    sideWallGrading: float
     box: Box
     W: float
     ny: int
@@ -368,6 +387,17 @@ class CaseParameters:
     def height(self) -> float:
         """The box height H in the units the case runs in."""
         return self.H * self.scales.length
+
+    @property
+    def x_faces(self) -> NDArray[np.float64]:
+        """The cell faces along x, 0 to the width (graded toward the side walls)."""
+        return graded_faces(self.width, self.nx, self.sideWallGrading)
+
+    @property
+    def cell_centres(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The cell centres of the box grid along x and z, shapes (nx,) and (nz,)."""
+        x = self.x_faces
+        return 0.5 * (x[1:] + x[:-1]), (np.arange(self.nz) + 0.5) * self.height / self.nz
 
     @property
     def depth(self) -> float:

@@ -40,6 +40,7 @@ from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.fields import box_field, list_times, read_field, time_value
 from pyanalysis.foam.logs import solver_times
 from pyanalysis.foam.mesh import mesh_depth, read_labels
+from pyanalysis.foam.parameters import CaseParameters
 from pyanalysis.foam.tables import read_extrema, read_probes, read_total_mass
 
 __all__ = ["MeanFlow", "SceneMeasures", "measure_scene"]
@@ -97,17 +98,17 @@ class SceneMeasures:
     z: NDArray[np.float64]
 
 
-def _mean_flow(run_dir: Path, time_name: str, suffix: str, nx: int, nz: int,
-                L: float, H: float, periodic_x: bool) -> MeanFlow:
+def _mean_flow(run_dir: Path, time_name: str, suffix: str, params: CaseParameters) -> MeanFlow:
     """The mean flow of the averaged fields at a write; ``suffix`` "_window" for the window's."""
+    nx, nz, L, H = params.nx, params.nz, params.width, params.height
     flux = box_field(read_field(run_dir, time_name, "rhoUMean" + suffix), nx, nz)
     rho = box_field(read_field(run_dir, time_name, "rhoMean" + suffix), nx, nz)
     fx, fz = flux[..., 0], flux[..., 2]
-    psi = stream_function(fx, fz, L, H, periodic_x)
+    psi = stream_function(fx, fz, L, H, params.periodic, params.x_faces)
     velocity = np.stack([fx, fz], axis=-1) / rho[..., None]
     return MeanFlow(psi=psi, velocity=velocity, amplitude=circulation_amplitude(psi),
-                    rolls=roll_count(psi, periodic_x=periodic_x),
-                    residual=solenoidal_residual(fx, fz, psi, L, H))
+                    rolls=roll_count(psi, periodic_x=params.periodic),
+                    residual=solenoidal_residual(fx, fz, psi, L, H, params.x_faces))
 
 
 def _face_flux_x(run_dir: Path, time_name: str, nx: int, nz: int) -> NDArray[np.float64]:
@@ -180,7 +181,7 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
     times = list_times(run_dir)
     end = times[-1]
     periodic_x = params.periodic
-    mean = _mean_flow(run_dir, end, "", nx, nz, L, H, periodic_x)
+    mean = _mean_flow(run_dir, end, "", params)
     face_flux = None
     if not periodic_x and (run_dir / end / "phiMean").is_file():
         face_psi = stream_function_from_faces(_face_flux_x(run_dir, end, nx, nz),
@@ -191,11 +192,11 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
     for name_t in times:
         written = time_value(run_dir, name_t)
         if (run_dir / name_t / "rhoUMean_window").is_file():
-            w = _mean_flow(run_dir, name_t, "_window", nx, nz, L, H, periodic_x)
+            w = _mean_flow(run_dir, name_t, "_window", params)
             windows.append({"end_period": written / period, "A": w.amplitude, "rolls": w.rolls})
         # The running average starts at the spin-up's end: skip its first write.
         if (run_dir / name_t / "rhoUMean").is_file() and written > spin_up * period * 1.001:
-            r = _mean_flow(run_dir, name_t, "", nx, nz, L, H, periodic_x)
+            r = _mean_flow(run_dir, name_t, "", params)
             running.append({"end_period": written / period, "A": r.amplitude, "rolls": r.rolls})
     settled = [w["A"] for w in windows if w["end_period"] > spin_up + 1e-6]
 
@@ -214,6 +215,7 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
         "Gamma": params.Gamma,
         "R": params.R, "T": params.T, "b": b, "chi": params.chi,
         "box": {"L": L, "H": H}, "mesh": [nx, nz], "side_walls": params.sideWalls,
+        "side_wall_grading": params.sideWallGrading,
         "periods": periods, "spin_up_periods": spin_up,
         "probe": {"location": velocity_probes.locations[centre].tolist(), "field": "U_z",
                   **_tone_summary(tone, omega, tone_start),
@@ -248,6 +250,5 @@ def measure_scene(run_dir: str | Path, name: str | None = None) -> SceneMeasures
         "solver_execution_time_s": cpu,
         "wall_time_s": clock,
     }
-    x = (np.arange(nx) + 0.5) * L / nx
-    z = (np.arange(nz) + 0.5) * H / nz
+    x, z = params.cell_centres
     return SceneMeasures(summary=summary, probe_time=t, probe_vz=vz, mean_flow=mean, x=x, z=z)

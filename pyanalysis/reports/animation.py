@@ -37,8 +37,7 @@ def draw_period(period: PeriodFrames, out_gif: Path) -> Path:
                       vmin=0, vmax=vmax)
     fig.colorbar(image, ax=ax, label=r"$\rho$")
     step = max(1, nx // 16)
-    x = (np.arange(nx) + 0.5) * L / nx
-    z = (np.arange(nz) + 0.5) * H / nz
+    x, z = params.cell_centres
     # One arrow length for the whole film, keyed to a round speed near the largest
     speed = max(float(np.hypot(d[2][..., 0], d[2][..., 2]).max()) for d in data)
     key = float(10 ** np.floor(np.log10(speed))) if speed > 0 else 1.0

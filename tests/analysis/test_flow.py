@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.fft
 
 from pyanalysis.analysis.flow import (
     circulation_amplitude,
@@ -20,6 +21,7 @@ from pyanalysis.analysis.flow import (
 )
 from pyanalysis.continuum import sound_speed
 from pyanalysis.errors import ParameterError
+from pyanalysis.foam.mesh import graded_faces
 
 L, H = 10.0, 8.0
 
@@ -134,6 +136,39 @@ def test_stream_function_converges_at_second_order() -> None:
     assert np.all(orders > 1.8)
 
 
+@pytest.mark.parametrize("grading", [1.0, 4.0])
+def test_stream_function_on_a_graded_mesh_converges_at_second_order(grading: float) -> None:
+    """Cells graded toward the side walls: the same Laplacian on the cells' own widths."""
+    errors = []
+    for n in (16, 32, 64):
+        faces = graded_faces(L, n, grading)
+        x, z = np.meshgrid(0.5 * (faces[1:] + faces[:-1]), _centres(n, H))
+        kx, kz = math.pi / L, math.pi / H
+        # A roll whose flux is concentrated at the walls, where a graded mesh has its cells
+        psi_exact = np.sin(kx * x) ** 2 * np.sin(kz * z)
+        fx = kz * np.sin(kx * x) ** 2 * np.cos(kz * z)
+        fz = -2 * kx * np.sin(kx * x) * np.cos(kx * x) * np.sin(kz * z)
+        psi = stream_function(fx, fz, L, H, x_faces=faces)
+        errors.append(np.max(np.abs(psi - psi_exact)))
+        assert solenoidal_residual(fx, fz, psi, L, H, faces) < 0.1
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 1.8)
+
+
+def test_uniform_faces_give_the_sine_transform_solution() -> None:
+    # The tridiagonal solve along x is the sine transform's operator: same psi.
+    rng = np.random.default_rng(3)
+    fx, fz = rng.normal(size=(2, 12, 20))
+    faces = graded_faces(L, 20, 1.0)
+    x, z = _box(20, 12)
+    spectral = scipy.fft.idstn(scipy.fft.dstn(
+        np.gradient(fx, H / 12, axis=0, edge_order=2)
+        - np.gradient(fz, L / 20, axis=1, edge_order=2), type=2)
+        / (-(2 - 2 * np.cos(np.pi * np.arange(1, 13) / 12))[:, None] / (H / 12) ** 2
+           - (2 - 2 * np.cos(np.pi * np.arange(1, 21) / 20))[None, :] / (L / 20) ** 2), type=2)
+    assert np.allclose(stream_function(fx, fz, L, H, x_faces=faces), spectral, rtol=0, atol=1e-12)
+
+
 def test_stream_function_discards_a_divergent_part() -> None:
     # A gradient with no flux through the walls adds divergence but no curl.
     x, z = _box(64, 64)
@@ -204,6 +239,12 @@ def test_stream_function_rejects_bad_input() -> None:
         stream_function(np.full((8, 8), np.nan), good, L, H)
     with pytest.raises(ParameterError, match="L"):
         stream_function(good, good, -1.0, H)
+    with pytest.raises(ParameterError, match="x_faces"):
+        stream_function(good, good, L, H, x_faces=np.linspace(0, L, 8))
+    with pytest.raises(ParameterError, match="x_faces"):
+        stream_function(good, good, L, H, x_faces=np.linspace(L, 0, 9))
+    with pytest.raises(ParameterError, match="x_faces"):
+        stream_function(good, good, L, H, periodic_x=True, x_faces=graded_faces(L, 8, 3.0))
     with pytest.raises(ParameterError, match="threshold"):
         roll_count(good + 1, threshold=1.5)
 

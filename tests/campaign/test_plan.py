@@ -9,6 +9,7 @@ from pyanalysis.analysis.seeding import Seed, seed_values
 from pyanalysis.campaign.plan import case_name, parse_mesh, parse_values, plan_cases
 from pyanalysis.cli import main
 from pyanalysis.errors import ParameterError
+from pyanalysis.foam.mesh import graded_faces
 
 
 def test_ranges_include_the_stop_and_keep_round_values() -> None:
@@ -48,6 +49,18 @@ def test_density_seed_is_odd_and_positive() -> None:
     rho = seed_values(Seed(amplitude=0.01), 8, 6, 10.0, 5.0, rho0=2.0).reshape(6, 8)
     assert np.allclose(rho - 2.0, -(rho[:, ::-1] - 2.0), atol=1e-15)
     assert np.max(np.abs(rho - 2.0)) == pytest.approx(0.02)
+
+
+def test_seeds_sit_on_the_cells_of_a_graded_mesh() -> None:
+    faces = graded_faces(10.0, 8, 4.0)
+    centres = 0.5 * (faces[1:] + faces[:-1])
+    rho = seed_values(Seed(amplitude=0.01, shape="mode", m=1), 8, 6, 10.0, 5.0,
+                      x_faces=faces).reshape(6, 8)
+    assert np.allclose(rho[0], 1 + 0.01 * np.cos(np.pi * centres / 10.0))
+    odd = seed_values(Seed(amplitude=0.01), 8, 6, 10.0, 5.0, x_faces=faces).reshape(6, 8)
+    assert np.allclose(odd - 1, -(odd[:, ::-1] - 1), atol=1e-15)
+    with pytest.raises(ParameterError, match="x_faces"):
+        seed_values(Seed(amplitude=0.01), 8, 6, 10.0, 5.0, x_faces=faces[:-1])
 
 
 def test_velocity_mode_seed_is_divergence_free() -> None:

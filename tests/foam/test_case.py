@@ -52,6 +52,11 @@ def test_make_case_sets_parameters_through_the_dictionary(tmp_path: Path) -> Non
         # The velocity form (the default): explicit advection, one or two old levels
         (dict(maxCo=1.5), "maxCo"),
         (dict(timeScheme="CrankNicolson"), "timeScheme"),
+        # Side walls graded: each half toward its wall
+        (dict(sideWallGrading=0.5), "sideWallGrading"),
+        (dict(sideWallGrading=1000), "sideWallGrading"),
+        (dict(sideWallGrading=4, sideWalls="cyclic"), "sideWallGrading"),
+        (dict(sideWallGrading=4, nx=15), "nx"),
     ],
 )
 def test_bad_parameters_fail_before_anything_is_written(tmp_path: Path, params: dict,
