@@ -2,8 +2,9 @@
 
 ``study run --out DIR`` runs the study's cases (resuming those already done)
 and writes ``study.md``, ``study.json`` and ``pareto.png``, and exits 1 if a
-run failed; ``--finest 256`` extends the mesh series (with ``--max-cells``
-for meshes over the limit), ``--scenes`` and ``--periods`` size it; the runs go
+run failed; ``--finest 256`` extends the default's mesh series (with
+``--max-cells`` for meshes over the limit; ``--finest-compared`` the momentum
+form's and Euler's), ``--scenes`` and ``--periods`` size it; the runs go
 to this machine or, with ``--executor slurm``, one Slurm job each.  Provides
 :func:`add_parser`, the hook through which :mod:`pyanalysis.cli` assembles
 its command groups.
@@ -39,6 +40,9 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
                    help="scenes (default: convection bouncing)")
     p.add_argument("--coarsest", type=int, default=16, help="coarsest mesh per side (default 16)")
     p.add_argument("--finest", type=int, default=128, help="finest mesh per side (default 128)")
+    p.add_argument("--finest-compared", type=int, default=128, dest="finest_compared",
+                   help="finest mesh of the momentum form's and Euler's series, which are "
+                        "compared, not extrapolated (default 128, at most --finest)")
     p.add_argument("--middle", type=int, default=64,
                    help="mesh on which the other choices vary (default 64)")
     p.add_argument("--periods", type=float, default=12.0, help="periods per run (default 12)")
@@ -61,7 +65,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     executor = executor_from(args)
     if args.cancel:
         return cancel_folders([args.out / scene for scene in args.scenes], executor)
-    plan = study_plan(tuple(args.scenes), mesh_series(args.coarsest, args.finest), args.middle)
+    meshes = mesh_series(args.coarsest, args.finest)
+    compared = tuple(n for n in meshes if n <= args.finest_compared)
+    plan = study_plan(tuple(args.scenes), meshes, args.middle, compared_meshes=compared)
     results, interrupted = run_study(args.out, plan, periods=args.periods,
                                      spin_up=args.spin_up, progress=sys.stderr.isatty(),
                                      workers=args.workers, executor=executor,

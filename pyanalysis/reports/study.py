@@ -34,17 +34,21 @@ def _markdown(analysis: dict[str, Any], meta: dict[str, Any]) -> str:
              f"periods of spin-up; {meta['date']}, {meta['machine']}, commit {meta['commit']}.",
              "Errors against the reference (Richardson extrapolation of the three finest meshes "
              "where they converge monotonically with an observed order in [0.5, 4], else the "
-             "finest run); phase error in radians; "
+             "finest run; its error bar is how far the extrapolation moved when the finest mesh "
+             "was added, given where both it and the three coarser meshes extrapolate); phase "
+             "error in radians; "
              "'error' is the largest of the three. Where the finest run is the reference, its "
              "own error there is zero by construction and the true error of every run is larger "
              "by about the finest run's distance from the limit. CPU is the solver's execution "
              "time.", ""]
     for scene, a in analysis.items():
-        lines += [f"## {scene}", "", "| output | reference | finest | Richardson | observed order "
-                  "(3 finest) | fitted order (mesh errors) |", "|---|---|---|---|---|---|"]
+        lines += [f"## {scene}", "", "| output | reference | error bar | finest | Richardson | "
+                  "observed order (3 finest) | (3 before) | fitted order (mesh errors) |",
+                  "|---|---|---|---|---|---|---|---|"]
         for key, ref in a["reference"].items():
-            lines.append(f"| {key} | {ref['value']:.5g} | {ref['finest']:.5g} | "
-                         f"{'yes' if ref['richardson'] else 'no'} | {_fmt(ref['order'], '.2f')} | "
+            lines.append(f"| {key} | {ref['value']:.5g} | {_fmt(ref['error_bar'], '.1e')} | "
+                         f"{ref['finest']:.5g} | {'yes' if ref['richardson'] else 'no'} | "
+                         f"{_fmt(ref['order'], '.2f')} | {_fmt(ref['previous_order'], '.2f')} | "
                          f"{_fmt(a['mesh_order'][key], '.2f')} |")
         if a["time_order"]:
             lines += ["", "Observed order in time at a fixed mesh (three smallest steps of each "

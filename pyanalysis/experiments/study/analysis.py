@@ -34,23 +34,34 @@ OUTPUTS: dict[str, str] = {
 
 class Reference(TypedDict):
     """An output's reference from a mesh series: the Richardson value, its
-    observed order, whether Richardson applied, and the finest run's value."""
+    observed order, whether Richardson applied, and the finest run's value;
+    with a fourth mesh, the order of the three coarser ones and the error bar:
+    how far the extrapolation moved when the finest mesh was added (NaN unless
+    both triples extrapolate)."""
 
     value: float
     order: float
     richardson: bool
     finest: float
+    previous_order: float
+    error_bar: float
 
 
 def _reference(series: list[dict[str, Any]], key: str) -> Reference:
     """Richardson from the three finest of a mesh series, or the finest value."""
-    values = [r[key] for r in series[-3:]]
+    values = [r[key] for r in series]
     if key == "probe_phase":
         # Phases compared on the branch of the finest run
         values = [values[-1] + phase_difference(v, values[-1]) for v in values]
-    ex = richardson(*values)
+    ex = richardson(*values[-3:])
+    previous_order = error_bar = math.nan
+    if len(values) >= 4:
+        previous = richardson(*values[-4:-1])
+        previous_order = previous.order
+        if previous.plausible and ex.plausible:
+            error_bar = abs(ex.value - previous.value)
     return {"value": ex.value, "order": ex.order, "richardson": ex.monotone and ex.plausible,
-            "finest": values[-1]}
+            "finest": values[-1], "previous_order": previous_order, "error_bar": error_bar}
 
 
 def _error(kind: str, value: float, reference: float) -> float:

@@ -97,7 +97,8 @@ def mesh_series(coarsest: int, finest: int) -> tuple[int, ...]:
 
 def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
                meshes: tuple[int, ...] = (16, 32, 64, 128),
-               middle: int = 64, presets: bool = True) -> list[StudyRun]:
+               middle: int = 64, presets: bool = True,
+               compared_meshes: tuple[int, ...] | None = None) -> list[StudyRun]:
     """The runs of the study, scene by scene.
 
     Parameters
@@ -111,6 +112,10 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
         The mesh on which the other choices are varied.
     presets : bool
         Include a run of each preset of :mod:`pyanalysis.foam.presets`.
+    compared_meshes : tuple of int, optional
+        The mesh series of the momentum form and of Euler, which are compared
+        with the default's rather than giving the reference; ``meshes`` by
+        default.
 
     Returns
     -------
@@ -122,14 +127,16 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
     if len(meshes) < 3 or any(b != 2 * a for a, b in zip(meshes, meshes[1:])):
         raise ParameterError("meshes", meshes, "three or more sizes, each twice the last")
     middle = check_integer("middle", middle, 2)
+    compared = meshes if compared_meshes is None else tuple(
+        check_integer("compared_meshes", n, 2) for n in compared_meshes)
     base = dict(BASE_NUMERICS)
     at_middle = base | {"nx": middle, "nz": middle}
     variations: list[tuple[str, str, dict[str, Any]]] = [
         ("mesh", f"{n}x{n}", base | {"nx": n, "nz": n}) for n in meshes]
     variations += [("mesh momentum", f"{n}x{n} momentum",
-                    base | MOMENTUM_NUMERICS | {"nx": n, "nz": n}) for n in meshes]
+                    base | MOMENTUM_NUMERICS | {"nx": n, "nz": n}) for n in compared]
     variations += [("mesh Euler", f"{n}x{n} Euler", base | EULER_NUMERICS | {"nx": n, "nz": n})
-                   for n in meshes]
+                   for n in compared]
     # The time step alone refined: the mesh held, both Courant limits divided
     for scheme, numerics in (("backward", at_middle), ("Euler", at_middle | EULER_NUMERICS)):
         for f in TIME_REFINEMENT:
