@@ -41,6 +41,9 @@ def test_compared_series_stop_where_asked(compared: tuple | None) -> None:
     plan = study_plan(("convection",), meshes=(16, 32, 64), compared_meshes=compared,
                       presets=False)
     meshes = {g: [r.numerics["nx"] for r in plan if r.group == g]
-              for g in ("mesh", "mesh momentum", "mesh Euler")}
+              for g in ("mesh", "mesh momentum", "mesh Euler", "mesh graded")}
     assert meshes["mesh"] == [16, 32, 64]
-    assert meshes["mesh momentum"] == meshes["mesh Euler"] == list(compared or (16, 32, 64))
+    assert (meshes["mesh momentum"] == meshes["mesh Euler"] == meshes["mesh graded"]
+            == list(compared or (16, 32, 64)))
+    # The scene's side walls are no-slip: its graded series is graded toward them
+    assert {r.numerics.get("sideWallGrading", 1) for r in plan if r.group == "mesh graded"} == {4}

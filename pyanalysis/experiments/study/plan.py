@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from pyanalysis.errors import ParameterError, check_choice, check_integer
-from pyanalysis.experiments.scenes import SCENES
+from pyanalysis.experiments.scenes import SCENES, scene_dir
+from pyanalysis.foam.case import read_parameters
 from pyanalysis.foam.presets import PRESETS, preset_parameters
 
 __all__ = [
@@ -19,6 +20,7 @@ __all__ = [
     "BASE_NUMERICS",
     "EULER_NUMERICS",
     "MOMENTUM_NUMERICS",
+    "GRADED_NUMERICS",
     "TIME_REFINEMENT",
     "TIME_SERIES",
     "mesh_series",
@@ -46,6 +48,12 @@ EULER_NUMERICS: dict[str, Any] = {"timeScheme": "Euler", "nOuterCorrectors": 1}
 #: velocity form.  Its mesh series runs beside the default's.
 MOMENTUM_NUMERICS: dict[str, Any] = {"equationForm": "momentum"}
 
+#: Side walls graded (centre cell 4 times the wall cell along x): its mesh
+#: series runs beside the default's in scenes with walls.  On the convection
+#: scene, 32 x 32 graded so has the probe's amplitude and phase of 64 x 64
+#: uniform, at the cost of 32 x 32 (docs/study.md).
+GRADED_NUMERICS: dict[str, Any] = {"sideWallGrading": 4.0}
+
 #: Courant limits divided by these in the time refinement at a fixed mesh.
 TIME_REFINEMENT = (1, 2, 4, 8)
 
@@ -62,9 +70,10 @@ class StudyRun:
     scene : str
         The scene whose physics the case takes (``cases/<scene>``).
     group : str
-        What the run varies: mesh (and mesh momentum, mesh Euler), time backward and time
-        Euler (the step alone refined), time scheme, Courant, convection,
-        correctors, face density, formulation, tolerance or preset.
+        What the run varies: mesh (and mesh momentum, mesh Euler, mesh
+        graded), time backward and time Euler (the step alone refined), time
+        scheme, Courant, convection, correctors, face density, formulation,
+        tolerance or preset.
     label : str
         The value varied, for the table.
     numerics : dict
@@ -137,6 +146,8 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
                     base | MOMENTUM_NUMERICS | {"nx": n, "nz": n}) for n in compared]
     variations += [("mesh Euler", f"{n}x{n} Euler", base | EULER_NUMERICS | {"nx": n, "nz": n})
                    for n in compared]
+    variations += [("mesh graded", f"{n}x{n} graded", base | GRADED_NUMERICS | {"nx": n, "nz": n})
+                   for n in compared]
     # The time step alone refined: the mesh held, both Courant limits divided
     for scheme, numerics in (("backward", at_middle), ("Euler", at_middle | EULER_NUMERICS)):
         for f in TIME_REFINEMENT:
@@ -171,9 +182,11 @@ def study_plan(scenes: tuple[str, ...] = ("convection", "bouncing"),
 
     runs: list[StudyRun] = []
     for scene in scenes:
+        walled = read_parameters(scene_dir(scene)).sideWalls != "cyclic"
         seen: list[dict[str, Any]] = []
         for group, label, numerics in variations:
-            if group != "preset" and numerics in seen:
+            if (group != "preset" and numerics in seen) or (group == "mesh graded"
+                                                             and not walled):
                 continue
             seen.append(numerics)
             runs.append(StudyRun(scene, group, label, numerics))
