@@ -25,7 +25,7 @@ from pyanalysis import jsonout
 from pyanalysis.campaign.plan import CaseSpec
 from pyanalysis.campaign.provenance import revision, solver_build
 from pyanalysis.errors import ParameterError
-from pyanalysis.foam.parameters import CaseParameters
+from pyanalysis.foam.parameters import LATER_ENTRIES, CaseParameters
 
 __all__ = [
     "RESULTS",
@@ -154,6 +154,11 @@ def check_manifest(out: Path, spec: CaseSpec) -> None:
     except (json.JSONDecodeError, UnicodeDecodeError):
         old = {}
     seed = spec.seed.as_dict() if spec.seed else None
-    if old.get("set") != plain(spec.params) or old.get("seed") != plain(seed):
+    made = old.get("set")
+    if isinstance(made, dict):
+        # Made before an entry existed: as if with the value that it had then
+        made = {name: value for name, value in LATER_ENTRIES.items()
+                if name in spec.params and name not in made} | made
+    if made != plain(spec.params) or old.get("seed") != plain(seed):
         raise ParameterError("out", str(out), "a new folder, or the same campaign's",
                              f"{out / spec.name} was made with other parameters or seed")

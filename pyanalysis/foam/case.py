@@ -26,7 +26,7 @@ from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile, PyFoam
 
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam.environment import TEMPLATE_DIR, require_template
-from pyanalysis.foam.parameters import CaseParameters
+from pyanalysis.foam.parameters import LATER_ENTRIES, CaseParameters
 
 __all__ = [
     "PARAMETER_FILE",
@@ -102,6 +102,7 @@ def read_parameters(case: str | Path) -> CaseParameters:
         # A 2D scene may leave out what only a 3D box reads: the template's stand in.
         template = template_parameters().entries()
         entries = {name: template[name] for name in THREE_D_ONLY} | entries
+    entries = LATER_ENTRIES | entries
     try:
         return CaseParameters.from_entries(entries)
     except ParameterError as exc:

@@ -43,6 +43,7 @@ __all__ = [
     "TIME_SCHEMES",
     "VELOCITY_FORM_MAX_CO",
     "MAX_SIDE_WALL_GRADING",
+    "LATER_ENTRIES",
     "LARGE",
     "GAMMA_LIMIT",
     "MAX_LABEL",
@@ -188,6 +189,12 @@ RANGES: dict[str, Range] = {
     "g": _real(1e-6, LARGE),
     "omega": _real(1e-6, LARGE),
 }
+
+
+#: Entries added to the template after cases were first made, each with the
+#: value that makes what a case without it made (uniform cells before
+#: sideWallGrading): such cases, their manifests and their runs still read.
+LATER_ENTRIES: dict[str, Any] = {"sideWallGrading": 1.0}
 
 
 def _refuse_unknown(entries: Mapping[str, Any]) -> None:

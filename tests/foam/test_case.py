@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from pyanalysis.campaign.plan import CaseSpec
+from pyanalysis.campaign.results import check_manifest, manifest_path
 from pyanalysis.errors import ParameterError
 from pyanalysis.foam import (
     box_field,
@@ -17,6 +20,7 @@ from pyanalysis.foam import (
     write_internal_field,
 )
 from pyanalysis.foam.environment import TEMPLATE_DIR
+from pyanalysis.foam.parameters import LATER_ENTRIES
 
 
 def test_make_case_sets_parameters_through_the_dictionary(tmp_path: Path) -> None:
@@ -99,3 +103,17 @@ def test_initial_fields_round_trip_at_full_precision(tmp_path: Path) -> None:
     assert box_field(rho, 3, 2)[1, 0] == rho[3]  # x runs fastest
     with pytest.raises(ValueError, match="neither scalars nor vectors"):
         write_internal_field(case, "U", np.zeros((6, 2)))
+
+
+def test_a_case_made_before_an_entry_existed_still_reads_and_resumes(tmp_path: Path) -> None:
+    """sideWallGrading came later: a case and manifest without it mean uniform cells."""
+    case = make_case(tmp_path / "old", nx=8, nz=8)
+    path = case / "caseParameters"
+    path.write_text("\n".join(line for line in path.read_text().splitlines()
+                              if not line.startswith("sideWallGrading")))
+    assert read_parameters(case).sideWallGrading == LATER_ENTRIES["sideWallGrading"] == 1
+    spec = CaseSpec("old", {}, {"nx": 8, "sideWallGrading": 1.0})
+    manifest_path(tmp_path, "old").write_text(json.dumps({"set": {"nx": 8}, "seed": None}))
+    check_manifest(tmp_path, spec)
+    with pytest.raises(ParameterError, match="other parameters"):
+        check_manifest(tmp_path, CaseSpec("old", {}, {"nx": 8, "sideWallGrading": 4.0}))
