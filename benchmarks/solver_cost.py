@@ -43,6 +43,7 @@ import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -290,6 +291,20 @@ STOCK_STAGES = {
 WHOLE_STEP = "whole step"
 
 
+def instructions_per_cell_step(out: Path, name: str, solver: str, n: int, dt: float,
+                               edit: Callable[[Path], None] | None = None) -> float:
+    """Instructions per cell-step: callgrind over 10 and 30 steps, differenced so
+    that the start-up cancels.  ``edit`` changes each case before it runs; the
+    profiles are ``out/callgrind.<name>_10`` and ``_30``."""
+    counts = []
+    for steps in (10, 30):
+        case = make(out / f"{name}_{steps}", solver, n, dt, steps)
+        if edit is not None:
+            edit(case)
+        counts.append(_inclusive(callgrind(case, out))[0])
+    return (counts[1] - counts[0]) / 20 / n**2
+
+
 def stage_counts(short: Path, long: Path, stages: dict[str, str],
                  cell_steps: float) -> dict[str, float]:
     """Instructions per cell-step of each stage, and of the whole step, in the extra
@@ -379,10 +394,9 @@ def main() -> int:
     for solver in SOLVERS:
         name = solver.replace(" ", "_")
         timed = run(make(out / name, solver, n0, dt, 200 if args.quick else 300))
-        counts = [_inclusive(callgrind(make(out / f"{name}_{k}", solver, n0, dt, k), out))[0]
-                  for k in (10, 30)]
-        side[solver] = timed | {"instructions_per_cell_step": (counts[1] - counts[0]) / 20 / n0**2,
-                                "cpu_per_cell_step": timed["cpu_per_step"] / n0**2}
+        side[solver] = timed | {
+            "instructions_per_cell_step": instructions_per_cell_step(out, name, solver, n0, dt),
+            "cpu_per_cell_step": timed["cpu_per_step"] / n0**2}
         print(f"{solver}: {side[solver]['instructions_per_cell_step']:.0f} Ir/cell-step, "
               f"{1e9 * side[solver]['cpu_per_cell_step']:.0f} ns/cell-step", flush=True)
     results["side_by_side"] = side

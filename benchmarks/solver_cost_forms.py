@@ -14,23 +14,21 @@ import argparse
 import re
 from pathlib import Path
 
-from solver_cost import _inclusive, callgrind, make
+from solver_cost import instructions_per_cell_step
 
 CELLS_PER_SIDE = 64
 STEP = 0.2 * 10 / CELLS_PER_SIDE  # as solver_cost.py: flow Courant 0.2 at the lid
 FORMS = ("velocity", "momentum")
 
 
-def instructions_per_cell_step(out: Path, form: str) -> float:
-    counts = []
-    for steps in (10, 30):
-        case = make(out / f"scene_{form}_{steps}", "vibratedBedFoam scene", CELLS_PER_SIDE, STEP,
-                    steps)
+def cost_of_form(out: Path, form: str) -> float:
+    """The scene's instructions per cell-step in equation form ``form``."""
+    def set_form(case: Path) -> None:
         entries = case / "caseParameters"
         entries.write_text(re.sub(r"^equationForm\s+\w+;", f"equationForm {form};",
                                   entries.read_text(), flags=re.M))
-        counts.append(_inclusive(callgrind(case, out))[0])
-    return (counts[1] - counts[0]) / 20 / CELLS_PER_SIDE**2
+    return instructions_per_cell_step(out, f"scene_{form}", "vibratedBedFoam scene",
+                                      CELLS_PER_SIDE, STEP, set_form)
 
 
 def main() -> int:
@@ -38,7 +36,7 @@ def main() -> int:
     parser.add_argument("--out", type=Path, default=Path("runs/solver_cost_forms"))
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    cost = {form: instructions_per_cell_step(args.out, form) for form in FORMS}
+    cost = {form: cost_of_form(args.out, form) for form in FORMS}
     for form in FORMS:
         print(f"{form}: {cost[form]:.0f} instructions per cell-step")
     print(f"velocity / momentum: {cost['velocity'] / cost['momentum']:.3f}")
