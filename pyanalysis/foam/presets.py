@@ -62,17 +62,15 @@ class Preset:
 
 
 #: The presets, chosen from the speed-accuracy study of the paper's scenes
-#: (Gamma = 0.9 and 1.2, R = T = 10, 10 x 10 box, 12 periods, the
-#: second-order default; runs/study/study.md).  ``fast`` and ``accurate`` are
-#: on its Pareto front; ``balanced`` takes the template's mesh at twice its
-#: Courant limits, which halves the cost and moves the probe amplitude by
-#: 0.03-0.1% (Courant 2, acoustic 8 moves it by 1%; 4 and 16 by 2%, and with
-#: Euler it stopped with rho <= 0).  The cap of 10 steps per period never
-#: binds on these meshes.  Each preset's solver tolerance moves the outputs by
-#: under 1% of that preset's discretisation error (the study's tolerance runs
-#: at 64 x 64: 1e-4, 1e-6 and 1e-8 move them by up to 2.3e-4, 9.4e-7 and
-#: 4.5e-8, relative); the CPU time it saves (earlier: 2-16%) was below the
-#: scatter of this study's timings, which ran beside other jobs.
+#: (Gamma = 0.9 and 1.2, R = T = 10, 10 x 10 box, 12 periods, the velocity
+#: form; docs/study.md).  All three are on its Pareto front.  ``balanced``
+#: takes the template's mesh at maxCo 1, where the flow limit binds (acoustic
+#: 4, 8 and 16 give the same outputs to 1e-5): half the steps of 0.5/2, its
+#: errors against the mesh limit 0.20-0.42% on the probe amplitude, 0.008 rad
+#: on the phase and 6.5-7.7% on A.  The cap of 10 steps per period never binds
+#: on these meshes.  Each preset's solver tolerance moves the outputs by under
+#: 1% of that preset's discretisation error (1e-4, 1e-6 and 1e-8 move them by
+#: up to 1.0e-4, 8e-7 and 1.5e-8, relative).
 PRESETS: dict[str, Preset] = {
     "fast": Preset(cells_per_length=3.2, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                    timeScheme="backward", nOuterCorrectors=2,
