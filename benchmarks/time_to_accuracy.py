@@ -8,14 +8,15 @@ probe amplitude is within ``--amplitude`` and whose A is within ``--A`` of the
 study's reference and stays so in every costlier run of its series: the mesh
 series and the time refinement of that scheme.
 
-The reference is the study's: for the probe amplitude the Richardson limit of
-the backward mesh series (mesh and step refined together at fixed Courant
-numbers, so the limit is in space and time), for A the finest run (A is not
-in the asymptotic range at 128 x 128, so those errors are lower bounds).
+The reference is the study's: the Richardson limit of the default's mesh
+series (mesh and step refined together at fixed Courant numbers, so the
+limit is in space and time), or its finest run where the series does not
+converge (then the errors are lower bounds).
 
 Run:  .venv/bin/python benchmarks/time_to_accuracy.py [runs/study/study.json]
 Goal (issue 9): the default at least 3 times cheaper than Euler for 1% on the
-amplitude and 5% on A (convection scene).  Writes time_to_accuracy.png (error
+amplitude and 5% on A (convection scene); met 25-40 times in the momentum
+form, not in the velocity form, where both need 128 x 128 (docs/study.md).  Writes time_to_accuracy.png (error
 against CPU time, both schemes) beside the study.
 """
 
