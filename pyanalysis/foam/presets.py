@@ -66,7 +66,7 @@ class Preset:
 #: form; docs/study.md).  All three are on its Pareto front.  ``balanced``
 #: takes the template's mesh at maxCo 1, where the flow limit binds (acoustic
 #: 4, 8 and 16 give the same outputs to 1e-5): half the steps of 0.5/2, its
-#: errors against the mesh limit 0.20-0.42% on the probe amplitude, 0.008 rad
+#: errors against the mesh limit 0.20-0.28% on the probe amplitude, 0.008 rad
 #: on the phase and 6.5-7.7% on A.  The cap of 10 steps per period never binds
 #: on these meshes.  Each preset's solver tolerance moves the outputs by under
 #: 1% of that preset's discretisation error (1e-4, 1e-6 and 1e-8 move them by
