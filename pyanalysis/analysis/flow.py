@@ -29,6 +29,7 @@ from pyanalysis.errors import ParameterError, check_finite, check_integer, check
 __all__ = [
     "Tone",
     "dominant_tone",
+    "check_x_faces",
     "stream_function",
     "stream_function_from_faces",
     "solenoidal_residual",
@@ -233,7 +234,9 @@ def _box_poisson(rhs: NDArray[np.float64], x_faces: NDArray[np.float64], dz: flo
     return scipy.fft.idst(solution, type=2, axis=0)
 
 
-def _faces(x_faces: ArrayLike | None, L: float, nx: int) -> NDArray[np.float64]:
+def check_x_faces(x_faces: ArrayLike | None, L: float, nx: int) -> NDArray[np.float64]:
+    """The cell faces along x of a box L wide with nx cells: uniform for None,
+    else checked to be nx + 1 increasing positions from 0 to L."""
     if x_faces is None:
         return np.linspace(0.0, L, nx + 1)
     faces = np.asarray(x_faces, dtype=float)
@@ -296,7 +299,7 @@ def stream_function(flux_x: ArrayLike, flux_z: ArrayLike, L: float, H: float,
     _check_box("flux_z", fz)
     L, H = check_positive("L", L), check_positive("H", H)
     nz, nx = fx.shape
-    faces, dz = _faces(x_faces, L, nx), H / nz
+    faces, dz = check_x_faces(x_faces, L, nx), H / nz
     if periodic_x:
         if not np.allclose(np.diff(faces), L / nx):
             raise ParameterError("x_faces", "graded", "uniform cells with periodic_x")
@@ -354,7 +357,7 @@ def solenoidal_residual(flux_x: ArrayLike, flux_z: ArrayLike, psi: ArrayLike,
     fx, fz = np.asarray(flux_x, dtype=float), np.asarray(flux_z, dtype=float)
     p = np.asarray(psi, dtype=float)
     nz, nx = p.shape
-    faces = _faces(x_faces, check_positive("L", L), nx)
+    faces = check_x_faces(x_faces, check_positive("L", L), nx)
     dz = check_positive("H", H) / nz
     inner = (slice(1, -1), slice(1, -1))
     dx_part = fx - np.gradient(p, dz, axis=0, edge_order=2)

@@ -16,6 +16,7 @@ from typing import Any, Literal, get_args
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pyanalysis.analysis.flow import check_x_faces
 from pyanalysis.errors import (
     ParameterError,
     check_choice,
@@ -145,10 +146,7 @@ def seed_values(seed: Seed, nx: int, nz: int, L: float, H: float, rho0: float = 
     """
     nx, nz, ny = (check_integer(n, v, 1) for n, v in (("nx", nx), ("nz", nz), ("ny", ny)))
     L, H, rho0 = check_positive("L", L), check_positive("H", H), check_positive("rho0", rho0)
-    faces = np.linspace(0.0, L, nx + 1) if x_faces is None else np.asarray(x_faces, float)
-    if faces.shape != (nx + 1,):
-        raise ParameterError("x_faces", faces.shape, f"shape ({nx + 1},): nx + 1 faces")
-    x, z = _grid(faces, nz, H)
+    x, z = _grid(check_x_faces(x_faces, L, nx), nz, H)
     f = _shape(seed, x, z, L)
     if seed.field == "rho":
         vertical = np.cos(seed.q * z)

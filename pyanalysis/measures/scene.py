@@ -104,11 +104,12 @@ def _mean_flow(run_dir: Path, time_name: str, suffix: str, params: CaseParameter
     flux = box_field(read_field(run_dir, time_name, "rhoUMean" + suffix), nx, nz)
     rho = box_field(read_field(run_dir, time_name, "rhoMean" + suffix), nx, nz)
     fx, fz = flux[..., 0], flux[..., 2]
-    psi = stream_function(fx, fz, L, H, params.periodic, params.x_faces)
+    faces = params.x_faces
+    psi = stream_function(fx, fz, L, H, params.periodic, faces)
     velocity = np.stack([fx, fz], axis=-1) / rho[..., None]
     return MeanFlow(psi=psi, velocity=velocity, amplitude=circulation_amplitude(psi),
                     rolls=roll_count(psi, periodic_x=params.periodic),
-                    residual=solenoidal_residual(fx, fz, psi, L, H, params.x_faces))
+                    residual=solenoidal_residual(fx, fz, psi, L, H, faces))
 
 
 def _face_flux_x(run_dir: Path, time_name: str, nx: int, nz: int) -> NDArray[np.float64]:
