@@ -96,6 +96,26 @@ def _sine_fit(t: NDArray[np.float64], y: NDArray[np.float64], omega: float,
     return coef, float(weights @ residual**2)
 
 
+def _window_from(t: NDArray[np.float64], y: NDArray[np.float64],
+                 t_start: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The samples of ``[t_start, t[-1]]``, the window beginning exactly at ``t_start``.
+
+    A sample written at ``t_start`` is kept although the probes' rounding may
+    put it a hair before (12 digits: 4e-11 early at 8 periods); where no
+    sample falls on ``t_start``, one is interpolated there.  Starting at the
+    first later sample instead cuts a fraction of a step off whole periods:
+    the fitted amplitude and phase then move by a fraction of the step, an
+    error of first order in the time step.
+    """
+    tolerance = 1e-10 * max(abs(t_start), 1.0)
+    first = int(np.searchsorted(t, t_start - tolerance))
+    time, values = t[first:], y[first:]
+    if 0 < first < t.size and time[0] > t_start + tolerance:
+        start = np.interp(t_start, t[first - 1:first + 1], y[first - 1:first + 1])
+        time, values = np.insert(time, 0, t_start), np.insert(values, 0, start)
+    return time, values
+
+
 def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
                   omega_drive: float = 1.0) -> Tone:
     """Frequency, amplitude and phase of the strongest oscillation after ``t_start``.
@@ -107,7 +127,8 @@ def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
     signal : array_like, shape (n,)
         The samples, e.g. a probe's v_z.
     t_start : float
-        Discard the spin-up before this time.
+        Where the fitted window begins (exactly: see :func:`_window_from`);
+        the spin-up before it is discarded.
     omega_drive : float
         The drive's angular frequency, the reference of the phase.
 
@@ -143,8 +164,7 @@ def dominant_tone(t: ArrayLike, signal: ArrayLike, t_start: float = 0.0,
     if not np.all(finite):
         raise ParameterError("signal", f"{int((~finite).sum())} of {finite.size} samples "
                              "not finite", "finite times and values")
-    keep = t_all >= t_start
-    time, y = t_all[keep], y_all[keep]
+    time, y = _window_from(t_all, y_all, t_start)
     if time.size < 16:
         raise ParameterError("t_start", t_start, f"t_start < t[-16] = {t_all[-16]:.6g}"
                              if t_all.size >= 16 else "a signal of at least 16 samples",

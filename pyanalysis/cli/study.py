@@ -53,6 +53,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
                         "at once)")
     p.add_argument("--max-cells", type=int, default=MAX_CELLS,
                    help=f"refuse a run of more cells (default {MAX_CELLS})")
+    p.add_argument("--remeasure", action="store_true",
+                   help="measure the finished runs again from their files")
     add_executor_options(p)
     p.set_defaults(func=_cmd_run)
 
@@ -71,7 +73,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     results, interrupted = run_study(args.out, plan, periods=args.periods,
                                      spin_up=args.spin_up, progress=sys.stderr.isatty(),
                                      workers=args.workers, executor=executor,
-                                     max_cells=args.max_cells)
+                                     max_cells=args.max_cells, remeasure=args.remeasure)
     if interrupted:
         print("study interrupted: run again to resume")
         return 130

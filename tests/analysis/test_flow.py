@@ -97,6 +97,43 @@ def test_tone_ignores_the_spin_up() -> None:
     assert tone.phase == pytest.approx(math.pi / 2, abs=1e-3)
 
 
+def _harmonic_signal(t: np.ndarray) -> np.ndarray:
+    # A bouncing probe: a fundamental and harmonics, so that a window cut
+    # short of whole periods moves the fit.
+    return np.sin(t + 0.3) + 0.4 * np.sin(2 * t) + 0.2 * np.cos(3 * t + 1.0)
+
+
+def test_a_sample_rounded_a_hair_before_t_start_stays_in_the_window() -> None:
+    """Before: the probes' 12 digits put the sample of t_start 4e-11 early, the window lost
+    its first step, and the phase moved by a fraction of the step (first order in time)."""
+    t_start = 8 * 2 * math.pi
+    t = np.linspace(0.0, 12 * 2 * math.pi, 12 * 300 + 1)
+    rounded = np.array([float(f"{v:.12g}") for v in t])
+    assert rounded[8 * 300] < t_start
+    # The exact window starts at the sample itself, however linspace rounded it
+    exact = dominant_tone(t, _harmonic_signal(t), t[8 * 300])
+    written = dominant_tone(rounded, _harmonic_signal(t), t_start)
+    assert written.amplitude == pytest.approx(exact.amplitude, rel=1e-9)
+    assert written.phase == pytest.approx(exact.phase, abs=1e-9)
+
+
+def test_a_window_between_samples_converges_at_second_order() -> None:
+    """t_start between samples: the interpolated first sample keeps the trapezoidal fit
+    second order in the step (cut to the next sample, it was first order)."""
+    t_start = 8 * 2 * math.pi + 0.37e-2
+    errors = []
+    for steps in (300, 600, 1200):
+        # Uneven samples, none of them on t_start
+        base = np.linspace(0.0, 12 * 2 * math.pi, 12 * steps + 1)
+        t = base + 0.3 * (base[1] - base[0]) * np.sin(7 * base) ** 2
+        t[-1] = base[-1]
+        tone = dominant_tone(t, _harmonic_signal(t), t_start)
+        reference = dominant_tone(np.linspace(t_start, t[-1], 200001),
+                                  _harmonic_signal(np.linspace(t_start, t[-1], 200001)), t_start)
+        errors.append(abs(tone.phase - reference.phase) + abs(tone.amplitude - reference.amplitude))
+    assert errors[0] / errors[1] > 3.5 and errors[1] / errors[2] > 3.5
+
+
 @pytest.mark.parametrize("t, y, t_start, name", [
     (np.linspace(0, 10, 100), np.ones(100), 0.0, "signal"),
     (np.linspace(0, 100, 100), np.sin(np.linspace(0, 100, 100)), 99.0, "t_start"),

@@ -62,3 +62,16 @@ def test_tiny_study(tmp_path: Path) -> None:
     again, _ = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
     assert [r.get("probe_amplitude") for r in again] == [r.get("probe_amplitude") for r in results]
+
+    # --remeasure measures the finished runs again from their files (after a change to the
+    # measures), still without running them; a plain resume keeps the recorded measures.
+    table = tmp_path / "convection" / "results.json"
+    recorded = json.loads(table.read_text())
+    first = plan[0].name
+    recorded["cases"][first]["measures"]["probe_amplitude"] = -1.0
+    table.write_text(json.dumps(recorded))
+    reused, _ = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False)
+    assert reused[0]["probe_amplitude"] == -1.0
+    remeasured, _ = run_study(tmp_path, plan, periods=3, spin_up=1, progress=False, remeasure=True)
+    assert remeasured[0]["probe_amplitude"] == results[0]["probe_amplitude"]
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps

@@ -75,7 +75,8 @@ def measure_run(run_dir: Path, spec: CaseSpec) -> RunMeasures:
 def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
               spin_up: float = 8.0, progress: bool = True, workers: int | None = None,
               executor: Executor | None = None,
-              max_cells: int = MAX_CELLS) -> tuple[list[dict[str, Any]], bool]:
+              max_cells: int = MAX_CELLS,
+              remeasure: bool = False) -> tuple[list[dict[str, Any]], bool]:
     """Run (or reuse) every case of ``plan`` under ``out`` and measure it.
 
     Parameters
@@ -96,6 +97,9 @@ def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
         Where the runs go; this machine by default.
     max_cells : int
         Refuse a run of more cells (:func:`~pyanalysis.campaign.plan.check_size`).
+    remeasure : bool
+        Measure the runs that finished before again from their files (after a
+        change to the measures), instead of reusing their recorded measures.
 
     Returns
     -------
@@ -118,7 +122,8 @@ def run_study(out: str | Path, plan: list[StudyRun], periods: float = 12.0,
                           physics | run.numerics | window) for run in runs]
         summary = run_campaign(specs, Path(out) / scene, measure_run, workers=workers,
                                executor=executor, progress=progress,
-                               description={"study": scene}, max_cells=max_cells)
+                               description={"study": scene}, max_cells=max_cells,
+                               remeasure=remeasure)
         for run in runs:
             row = summary.rows[run.name]
             record: dict[str, Any] = {"scene": scene, "name": run.name, "group": run.group,
