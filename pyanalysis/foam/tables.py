@@ -2,7 +2,8 @@
 
 Each function object writes ``postProcessing/<name>/<start time>/<file>``,
 one folder per start of the solver: a run that was continued from a written
-time has two or more, which overlap from that time on.  :func:`read_table`
+time has two or more, which overlap from that time on (a second start from the
+same time writes a renamed file in the same folder).  :func:`read_table`
 stitches them into one table (the later start replaces the overlap); the
 readers of the template's function objects are built on it.
 """
@@ -59,12 +60,19 @@ class TimeSeries:
 
 
 def _files(case: Path, name: str, file: str) -> list[Path]:
-    """The files of a function object, one per start of the solver, in time order."""
+    """The files of a function object, one per start of the solver, in time order.
+
+    A start from a time whose folder is there already (a run stopped before
+    its first write starts again from 0) finds its file taken, and OpenFOAM
+    writes ``<stem>_<time><suffix>`` beside it: that file is the later start.
+    """
     folder = case / "postProcessing" / name
-    files = [d / file for d in folder.iterdir() if (d / file).is_file()] if folder.is_dir() else []
+    renamed = f"{Path(file).stem}_{{}}{Path(file).suffix}"
+    files = [f for d in folder.iterdir() for f in (d / file, d / renamed.format(d.name))
+             if f.is_file()] if folder.is_dir() else []
     if not files:
         raise FileNotFoundError(f"no {name}/*/{file} under {case / 'postProcessing'}")
-    return sorted(files, key=lambda f: float(f.parent.name))
+    return sorted(files, key=lambda f: (float(f.parent.name), f.name != file))
 
 
 def _rows(path: Path, header: list[str]) -> NDArray[np.float64] | None:
