@@ -15,9 +15,9 @@ converge (then the errors are lower bounds).
 
 Run:  .venv/bin/python benchmarks/time_to_accuracy.py [runs/study/study.json]
 Goal (issue 9): the default at least 3 times cheaper than Euler for 1% on the
-amplitude and 5% on A (convection scene); met 25-40 times in the momentum
-form, not in the velocity form, where both need 128 x 128 (docs/study.md).  Writes time_to_accuracy.png (error
-against CPU time, both schemes) beside the study.
+amplitude and 5% on A (convection scene); what was measured: docs/study.md.
+Writes time_to_accuracy.png (error against CPU time, both schemes) beside the
+study.
 """
 
 from __future__ import annotations

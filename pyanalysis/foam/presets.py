@@ -65,12 +65,10 @@ class Preset:
 #: (Gamma = 0.9 and 1.2, R = T = 10, 10 x 10 box, 12 periods, the velocity
 #: form; docs/study.md).  All three are on its Pareto front.  ``balanced``
 #: takes the template's mesh at maxCo 1, where the flow limit binds (acoustic
-#: 4, 8 and 16 give the same outputs to 1e-5): half the steps of 0.5/2, its
-#: errors against the mesh limit 0.20-0.28% on the probe amplitude, 0.008 rad
-#: on the phase and 6.5-7.7% on A.  The cap of 10 steps per period never binds
-#: on these meshes.  Each preset's solver tolerance moves the outputs by under
-#: 1% of that preset's discretisation error (1e-4, 1e-6 and 1e-8 move them by
-#: up to 1.0e-4, 8e-7 and 1.5e-8, relative).
+#: 4, 8 and 16 give the same outputs to 1e-5): half the steps of 0.5/2.  The
+#: cap of 10 steps per period never binds on these meshes.  Each preset's
+#: solver tolerance moves the outputs by under 1% of that preset's
+#: discretisation error.  The measured errors of each preset: docs/study.md.
 PRESETS: dict[str, Preset] = {
     "fast": Preset(cells_per_length=3.2, maxCo=1.0, maxAcousticCo=4.0, samplesPerPeriod=10,
                    timeScheme="backward", nOuterCorrectors=2,

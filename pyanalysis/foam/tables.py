@@ -67,9 +67,9 @@ def _files(case: Path, name: str, file: str) -> list[Path]:
     writes ``<stem>_<time><suffix>`` beside it: that file is the later start.
     """
     folder = case / "postProcessing" / name
-    renamed = f"{Path(file).stem}_{{}}{Path(file).suffix}"
-    files = [f for d in folder.iterdir() for f in (d / file, d / renamed.format(d.name))
-             if f.is_file()] if folder.is_dir() else []
+    stem, suffix = Path(file).stem, Path(file).suffix
+    starts = list(folder.iterdir()) if folder.is_dir() else []
+    files = [f for d in starts for f in (d / file, d / f"{stem}_{d.name}{suffix}") if f.is_file()]
     if not files:
         raise FileNotFoundError(f"no {name}/*/{file} under {case / 'postProcessing'}")
     return sorted(files, key=lambda f: (float(f.parent.name), f.name != file))
