@@ -4,8 +4,8 @@ Physics: the x-uniform bouncing state of the full equations between slip side
 walls and the Floquet exponent of its m = 1 mode (pyanalysis.pde), at
 Gamma = 1.2, H = L = T = 10, b = chi = 0, units g = omega = 1.  The grid that
 resolves the shocks grows like R in cells and in steps, so a period costs
-like R^2 and its linear map takes 536 bytes a cell-step
-(pyanalysis.pde.params.BYTES_PER_CELL_STEP).
+like R^2 and its linear map keeps 536 bytes a cell-step up to a budget
+(pyanalysis.pde.params.map_memory).
 
 Run:  .venv/bin/python benchmarks/bench_pde_weak.py [--quick] [--fineness F]
 
@@ -14,7 +14,12 @@ Run:  .venv/bin/python benchmarks/bench_pde_weak.py [--quick] [--fineness F]
    (the product) and without (the baseline, pyanalysis.pde.base.GUIDED = 0),
    each followed by the m = 1 exponent: the ratio of their times, and their
    exponents, which must agree to the solver's tolerance.
-2. The product's cost against R = 10, 20, 40, 80 (--quick: 10, 20, 40) at
+2. Side by side, on the same state: the m = 1 exponent with every stage's
+   factors kept (the baseline) and with a quarter of them kept, the rest
+   factorised again in every product (the product, for grids whose factors
+   exceed pyanalysis.pde.params.FACTOR_MEMORY): the ratio of their times and
+   of the factors' memory, and their exponents, which must agree exactly.
+3. The product's cost against R = 10, 20, 40, 80 (--quick: 10, 20, 40) at
    ``--fineness`` (default 0.25) of the resolving grid: cells, steps, periods
    marched, seconds for the state and for the exponent, the exponent.
 Takes about 6 minutes (2 with --quick) on one core.
@@ -27,7 +32,7 @@ import time
 
 import pyanalysis.pde.base as pde_base
 from pyanalysis.pde.floquet import floquet_modes
-from pyanalysis.pde.params import BYTES_PER_CELL_STEP, BedParameters, Grid
+from pyanalysis.pde.params import FACTOR_BYTES_PER_CELL_STEP, BedParameters, Grid, map_memory
 from pyanalysis.pde.stability import settled_state, wavenumber
 
 
@@ -55,6 +60,23 @@ def side_by_side() -> None:
           f"against {plain[0]:.8f} (difference {abs(guided[0] - plain[0]):.1e})")
 
 
+def kept_factors_side_by_side() -> None:
+    params = BedParameters(gamma=1.2, R=20.0)
+    grid = Grid.resolving(params, 0.25)
+    base = settled_state(params, grid)
+    every = grid.nz * grid.steps * FACTOR_BYTES_PER_CELL_STEP
+    times, exponents = [], []
+    for memory in (every, every / 4):
+        started = time.perf_counter()
+        result = floquet_modes(base, wavenumber(1, 10.0), count=1, factor_memory=memory)
+        times.append(time.perf_counter() - started)
+        exponents.append(result.leading.exponent)
+    print(f"R = 20, {grid.nz} cells x {grid.steps} steps, {result.matvecs} products: exponent "
+          f"{times[0]:.1f} s with every factor kept ({every / 1e9:.2f} GB), {times[1]:.1f} s "
+          f"with a quarter (x {times[1] / times[0]:.2f} the time, x 0.25 the memory); "
+          f"exponents {exponents[0]:.10f} and {exponents[1]:.10f}")
+
+
 def against_R(values: list[float], fineness: float) -> None:
     print(f"R      cells  steps  periods  state s  exponent s  memory GB  exponent "
           f"(fineness {fineness:g})")
@@ -62,7 +84,7 @@ def against_R(values: list[float], fineness: float) -> None:
         params = BedParameters(gamma=1.2, R=R)
         grid = Grid.resolving(params, fineness)
         exponent, base_s, floquet_s, periods = one_exponent(params, grid)
-        memory = grid.nz * grid.steps * BYTES_PER_CELL_STEP / 1e9
+        memory = map_memory(grid.nz, grid.steps) / 1e9
         print(f"{R:<6g} {grid.nz:<6d} {grid.steps:<6d} {periods:<8d} {base_s:<8.1f} "
               f"{floquet_s:<11.1f} {memory:<10.2f} {exponent:+.6f}", flush=True)
 
@@ -74,6 +96,7 @@ def main() -> None:
                         help="of the resolving grid (default 0.25)")
     args = parser.parse_args()
     side_by_side()
+    kept_factors_side_by_side()
     against_R([10.0, 20.0, 40.0] if args.quick else [10.0, 20.0, 40.0, 80.0], args.fineness)
 
 

@@ -42,6 +42,7 @@ from scipy.sparse.linalg import LinearOperator, eigs, gmres
 
 from pyanalysis.errors import ParameterError, check_in_range, check_integer
 from pyanalysis.pde.base import BaseState
+from pyanalysis.pde.params import FACTOR_BYTES_PER_CELL_STEP, FACTOR_MEMORY
 from pyanalysis.pde.scheme import (
     _GAMMA_WEIGHT,
     _HALF_GAMMA,
@@ -64,6 +65,7 @@ logger = logging.getLogger(__name__)
 Array = NDArray[np.float64]
 
 _BAND = 3  # diagonals on either side
+_CHUNK = 100  # stages assembled and factorised at once: bounds the memory of assembly
 
 
 def linear_size(nz: int) -> int:
@@ -136,54 +138,82 @@ def _apply(ab: Array, x: Array) -> Array:
 class PeriodMap:
     """The linear map of a perturbation of wavenumber ``k`` over the recorded period.
 
-    Every stage's matrix I - (gamma h/2) J_k is factorised once, so that a
-    product costs two banded triangular solves a step.  J_k x at the start of
-    a step is not formed: the step before solved (I - s J_k) x = r, so
-    s J_k x = x - r.
+    Every stage's matrix I - (gamma h/2) J_k is factorised once and kept, as
+    far as ``factor_memory`` allows, so that a product costs two banded
+    triangular solves a step; the stages beyond it are factorised again, a
+    hundred at a time, in every product (each such stage costs about eight
+    times its solves, docs/pde.md).  J_k x at the start of a step is not
+    formed: the step before solved (I - s J_k) x = r, so s J_k x = x - r.
 
     Parameters
     ----------
     base : BaseState
     k : float
         Horizontal wavenumber, ``k >= 0``.
+    factor_memory : float
+        Bytes of factors to keep, ``>= 0``
+        (:data:`pyanalysis.pde.params.FACTOR_MEMORY`).
 
     Attributes
     ----------
     size : int
         Unknowns, :func:`linear_size` of the base's cells.
+    kept : int
+        Stages (two a step) whose factors are kept.
     """
 
-    def __init__(self, base: BaseState, k: float) -> None:
+    def __init__(self, base: BaseState, k: float,
+                 factor_memory: float = FACTOR_MEMORY) -> None:
         self.k = check_in_range("k", k, 0.0, math.inf, low_inclusive=True)
+        factor_memory = check_in_range("factor_memory", factor_memory, 0.0, math.inf,
+                                       low_inclusive=True)
+        self._base = base
         p, grid = base.params, base.grid
-        h = grid.spacing(p.H)
+        self._h = grid.spacing(p.H)
         self.steps = base.stages.shape[0]
         self.scale = _HALF_GAMMA * grid.dt
         self.size = linear_size(grid.nz)
-
-        def jacobians(states: Array) -> Array:
-            return _linear_jacobian(derivatives(states, p, h), self.k, p.nu, p.chi, h)
-
-        self._start = jacobians(base.states[:1])[0]
+        self._start = self._jacobians(base.states[:1])[0]
+        per_stage = FACTOR_BYTES_PER_CELL_STEP / 2 * grid.nz
+        self.kept = min(2 * self.steps, int(factor_memory // per_stage))
         self._factors: list[tuple[Array, Array]] = []
-        # Stage and end of each step, in the order the product uses them;
-        # assembled a hundred levels at a time to bound the memory.
-        levels = np.empty((2 * self.steps, base.states.shape[1]))
-        levels[0::2] = base.stages
-        levels[1::2] = base.states[1:]
-        for first in range(0, levels.shape[0], 100):
-            for jac in jacobians(levels[first:first + 100]):
-                system = np.zeros((3 * _BAND + 1, self.size))
-                system[_BAND:] = -self.scale * jac
-                system[2 * _BAND] += 1.0
-                lu, pivots, info = dgbtrf(system, _BAND, _BAND, overwrite_ab=True)
-                if info != 0:
-                    raise ParameterError("base", "a stage matrix", "a regular system",
-                                         f"LAPACK dgbtrf info {info}")
-                self._factors.append((lu, pivots))
+        for first in range(0, self.kept, _CHUNK):
+            self._factors += self._factorise(first, min(first + _CHUNK, self.kept))
+        self._chunk_first = self.kept
+        self._chunk: list[tuple[Array, Array]] = []
+
+    def _jacobians(self, states: Array) -> Array:
+        p = self._base.params
+        return _linear_jacobian(derivatives(states, p, self._h), self.k, p.nu, p.chi, self._h)
+
+    def _factorise(self, first: int, last: int) -> list[tuple[Array, Array]]:
+        """The LU factors of stages ``first`` to ``last`` - 1, in the order the
+        product uses them: the stage of each step, then its end."""
+        base = self._base
+        levels = np.empty((last - first, base.states.shape[1]))
+        for row, level in enumerate(range(first, last)):
+            levels[row] = base.stages[level // 2] if level % 2 == 0 else \
+                base.states[level // 2 + 1]
+        factors = []
+        for jac in self._jacobians(levels):
+            system = np.zeros((3 * _BAND + 1, self.size))
+            system[_BAND:] = -self.scale * jac
+            system[2 * _BAND] += 1.0
+            lu, pivots, info = dgbtrf(system, _BAND, _BAND, overwrite_ab=True)
+            if info != 0:
+                raise ParameterError("base", "a stage matrix", "a regular system",
+                                     f"LAPACK dgbtrf info {info}")
+            factors.append((lu, pivots))
+        return factors
 
     def _solve(self, level: int, rhs: Array) -> Array:
-        lu, pivots = self._factors[level]
+        if level < self.kept:
+            lu, pivots = self._factors[level]
+        else:
+            if not self._chunk_first <= level < self._chunk_first + len(self._chunk):
+                self._chunk_first = level
+                self._chunk = self._factorise(level, min(level + _CHUNK, 2 * self.steps))
+            lu, pivots = self._chunk[level - self._chunk_first]
         x, _ = dgbtrs(lu, _BAND, _BAND, rhs, pivots)
         return x
 
@@ -253,7 +283,8 @@ def _classify(mu: complex) -> str:
 
 
 def floquet_modes(base: BaseState, k: float, count: int = 4,
-                  tolerance: float = 1e-10, uniform: bool = False) -> FloquetResult:
+                  tolerance: float = 1e-10, uniform: bool = False,
+                  factor_memory: float = FACTOR_MEMORY) -> FloquetResult:
     """The ``count`` leading Floquet multipliers of wavenumber ``k``.
 
     Parameters
@@ -274,13 +305,15 @@ def floquet_modes(base: BaseState, k: float, count: int = 4,
         them at k = 0, are left out.  They can lead (at R = 1, H = 10 a
         shear mode's 0.226 against 0.140), and they are not the bouncing
         state's: a period doubling is in the others.
+    factor_memory : float
+        Bytes of stage factors the map keeps (:class:`PeriodMap`).
 
     Returns
     -------
     FloquetResult
     """
     count = check_integer("count", count, 1)
-    apply = PeriodMap(base, k)
+    apply = PeriodMap(base, k, factor_memory)
     n = apply.size
     calls = 0
 

@@ -18,19 +18,36 @@ from numpy.typing import NDArray
 from pyanalysis.continuum import Closure
 from pyanalysis.errors import ParameterError, check_in_range, check_integer, check_positive
 
-__all__ = ["BYTES_PER_CELL_STEP", "MAX_GRID", "BedParameters", "Grid", "check_grid"]
+__all__ = ["FACTOR_BYTES_PER_CELL_STEP", "FACTOR_MEMORY", "MAX_GRID", "STATE_BYTES_PER_CELL_STEP",
+           "BedParameters", "Grid", "check_grid", "map_memory"]
 
 #: Cells times steps a period above which a grid is refused unless asked for:
-#: a Floquet map keeps the factors of every stage of a period
-#: (:data:`BYTES_PER_CELL_STEP`), so 4096 x 4096 is about 9 GB, and some
-#: minutes a period (the paper's scene resolves at 800 x 800; R = 80 at half
-#: of its resolving grid, 3168 x 3152, takes 5 GB).  A mistyped fineness,
-#: height or Reynolds number must not fill the memory.
+#: each period of it is some minutes of marching (the paper's scene resolves
+#: at 800 x 800; R = 80 at half of its resolving grid, 3168 x 3152, marches
+#: a period in about a minute) and its state is recorded over the period
+#: (:data:`STATE_BYTES_PER_CELL_STEP`).  A mistyped fineness, height or
+#: Reynolds number must not fill the memory or the day.
 MAX_GRID = 4096 * 4096
-#: Memory of a one-period linear map per cell and step: two stages a step,
-#: each an LU factor of 3 nz unknowns in 10 bands of 8 bytes and 4-byte
-#: pivots (504 bytes), and the base state's stages and states (32).
-BYTES_PER_CELL_STEP = 2 * 3 * (10 * 8 + 4) + 2 * 2 * 8
+#: Memory of the recorded period per cell and step: the stage and the end
+#: state of every step, density and velocity, 8 bytes each.
+STATE_BYTES_PER_CELL_STEP = 2 * 2 * 8
+#: Memory of the factors of a one-period linear map per cell and step: two
+#: stages a step, each an LU factor of 3 nz unknowns in 10 bands of 8 bytes
+#: and 4-byte pivots.
+FACTOR_BYTES_PER_CELL_STEP = 2 * 3 * (10 * 8 + 4)
+#: Memory that the factors of one period map may keep (bytes): the stages
+#: beyond it are factorised again in every product of the map, so a larger
+#: grid costs time, not memory (docs/pde.md, "Weak dissipation").
+FACTOR_MEMORY = 6e9
+
+
+def map_memory(nz: int, steps: int, factor_memory: float = FACTOR_MEMORY) -> float:
+    """Bytes that a period map of ``nz`` cells and ``steps`` steps a period
+    keeps: its recorded period and its factors, at most ``factor_memory``."""
+    cell_steps = nz * steps
+    return cell_steps * STATE_BYTES_PER_CELL_STEP + \
+        min(cell_steps * FACTOR_BYTES_PER_CELL_STEP, factor_memory)
+
 
 Array = NDArray[np.float64]
 
@@ -149,7 +166,7 @@ class Grid:
                 "grid", f"{cells:.3g} cells x {steps:.3g} steps a period",
                 f"at most max_grid = {max_grid} cells x steps",
                 f"from H = {params.H:g}, R = {params.R:g}, T = {params.T:g}, chi = "
-                f"{params.chi:g} and fineness = {fineness:g}: {_memory(cells * steps)}; "
+                f"{params.chi:g} and fineness = {fineness:g}: {_memory(cells, steps)}; "
                 f"a smaller fineness, or raise --max-grid to run it")
         nz = 16 * math.ceil(cells / 16 - 1e-9)
         steps = 16 * math.ceil(max(400 * fineness, math.pi * c * nz / params.H) / 16 - 1e-9)
@@ -162,10 +179,12 @@ def check_grid(grid: Grid, max_grid: int = MAX_GRID) -> Grid:
     if grid.nz * grid.steps > max_grid:
         raise ParameterError("grid", f"{grid.nz} cells x {grid.steps} steps a period",
                              f"at most max_grid = {max_grid} cells x steps",
-                             f"{_memory(grid.nz * grid.steps)}; raise --max-grid to run it")
+                             f"{_memory(grid.nz, grid.steps)}; raise --max-grid to run it")
     return grid
 
 
-def _memory(cell_steps: float) -> str:
-    return (f"its linear map would take {cell_steps * BYTES_PER_CELL_STEP / 1e9:.3g} GB "
+def _memory(cells: float, steps: float) -> str:
+    if not math.isfinite(cells * steps):
+        return "an unbounded grid"
+    return (f"its period map would keep {map_memory(int(cells), int(steps)) / 1e9:.3g} GB "
             "of memory")

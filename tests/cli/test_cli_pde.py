@@ -78,8 +78,9 @@ def test_bad_input_is_one_line_and_exit_2(args: list[str], named: str,
     (["pde-onset", "--doubling", "--gamma", "1.2", "--range", "20:10"], "high"),
     (["pde-onset", "--doubling", "--gamma", "1.2", "--range", "10:1e9"], "max_grid"),
     (["pde-onset", "--doubling", "--gamma", "1.2", "--tol", "0"], "tolerance"),
-    # Beyond R = 80 the resolving grid would take 21 GB: the refusal says so
-    (["pde", "--gamma", "1.2", "--R", "160", "--fineness", "0.5"], "21.3 GB of memory"),
+    # Half the resolving grid at R = 160 is 2.4 times max_grid: the refusal says
+    # what it would keep (the recorded period's 1.3 GB and 6 GB of factors)
+    (["pde", "--gamma", "1.2", "--R", "160", "--fineness", "0.5"], "7.27 GB of memory"),
 ])
 def test_a_doubling_search_and_a_large_grid_are_refused_by_name(
         args: list[str], named: str, capsys: pytest.CaptureFixture[str]) -> None:

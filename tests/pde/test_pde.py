@@ -18,7 +18,7 @@ from pyanalysis.pde import maps as pde_maps
 from pyanalysis.pde.base import BaseState, hydrostatic_state, periodic_state
 from pyanalysis.pde.floquet import PeriodMap, floquet_modes, linear_size
 from pyanalysis.pde.maps import column
-from pyanalysis.pde.params import BedParameters, Grid
+from pyanalysis.pde.params import FACTOR_BYTES_PER_CELL_STEP, BedParameters, Grid
 from pyanalysis.pde.scheme import march
 from pyanalysis.pde.stability import pde_stability, settled_state
 
@@ -91,6 +91,26 @@ def test_the_linear_map_is_the_derivative_of_the_period_map() -> None:
     assert remainders[1] == pytest.approx(remainders[0] / 100, rel=0.05)
     assert remainders[2] == pytest.approx(remainders[1] / 100, rel=0.05)
     assert remainders[2] < 1e-4 * 1e-5 * np.max(np.abs(mv))
+
+
+@pytest.mark.parametrize("kept_steps", [0.0, 37.5])
+def test_a_map_that_keeps_fewer_factors_gives_the_same_product(kept_steps: float) -> None:
+    """Stages beyond the memory are factorised again in each product, across
+    the chunk boundaries too: the product is the one of the map that keeps them all."""
+    params = BedParameters(gamma=1.2, R=1.0)
+    grid = Grid(40, 160)
+    base = recorded_period(params, grid, hydrostatic_state(params, grid.nz))
+    k = 0.3
+    whole = PeriodMap(base, k)
+    per_step = FACTOR_BYTES_PER_CELL_STEP * grid.nz
+    part = PeriodMap(base, k, factor_memory=kept_steps * per_step)
+    assert (whole.kept, part.kept) == (2 * grid.steps, int(2 * kept_steps))
+    x = np.random.default_rng(3).standard_normal(whole.size)
+    expected = whole(x)
+    for _ in range(2):  # the chunk left from the first product is not reused wrongly
+        assert np.array_equal(part(x), expected)
+    with pytest.raises(ParameterError, match="factor_memory"):
+        PeriodMap(base, k, factor_memory=-1.0)
 
 
 @pytest.mark.heavy
