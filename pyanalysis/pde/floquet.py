@@ -141,8 +141,8 @@ class PeriodMap:
     Every stage's matrix I - (gamma h/2) J_k is factorised once and kept, as
     far as ``factor_memory`` allows, so that a product costs two banded
     triangular solves a step; the stages beyond it are factorised again, a
-    hundred at a time, in every product (each such stage costs about eight
-    times its solves, docs/pde.md).  J_k x at the start of a step is not
+    hundred at a time, in every product (such a stage costs about nine times
+    its solves, docs/performance.md).  J_k x at the start of a step is not
     formed: the step before solved (I - s J_k) x = r, so s J_k x = x - r.
 
     Parameters

@@ -369,8 +369,8 @@ def _resolved_state(params: BedParameters, fineness: float, refinement: int,
 
 def decider(fineness: float) -> float:
     """The fineness that decides a point growing at ``fineness``: twice it, at
-    most the resolving grid's (beyond R = 80 the resolving grid does not fit
-    in memory, twice a coarse one does)."""
+    most the resolving grid's (beyond R = 80 the resolving grid is beyond
+    max_grid, twice a coarse one need not be)."""
     return min(1.0, 2.0 * fineness)
 
 

@@ -89,10 +89,10 @@ def test_a_doubling_search_and_a_large_grid_are_refused_by_name(
     assert named in err and len(err.strip().splitlines()) == 1
 
 
-def test_a_map_along_R_beyond_80_is_planned_on_grids_that_fit() -> None:
+def test_a_map_along_R_beyond_80_is_planned_on_grids_within_max_grid() -> None:
     """A map at R = 160 on a quarter of the resolving grid decides a growing
-    point on half of it... which does not fit either; an eighth of it, on a
-    quarter, does: the plan refuses the first and accepts the second."""
+    point on half of it, which is beyond max_grid; an eighth of it, on a
+    quarter, is not: the plan refuses the first and accepts the second."""
     from pyanalysis.errors import ParameterError
     from pyanalysis.pde.maps import _plan, decider
     from pyanalysis.pde.params import MAX_GRID, BedParameters
