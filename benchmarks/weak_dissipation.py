@@ -4,9 +4,10 @@ Physics: the x-uniform bouncing state of the full equations between slip side
 walls (pyanalysis.pde), H = L = T = 10, b = chi = 0, units g = omega = 1, and
 the Floquet exponents of its modes m = 1 ... on grids given as cells x steps a
 period.  At R = 160 the resolving grid (pyanalysis.pde.params.Grid.resolving)
-is 12672 x 12608; the default series goes to 12672 cells and 12608 steps, each
-direction alone, so that an observed order can be read from three grids that
-differ in one of them.
+is 12656 x 12576; the default series goes to 12672 cells at 3152 steps and to
+6336 steps at 1584 cells, each direction refined alone, so that an observed
+order can be read from three grids that differ in one of them; at R = 320
+(resolving grid 25312 x 25152) it goes to 12672 cells at 6304 steps.
 
 Run:  .venv/bin/python benchmarks/weak_dissipation.py [--out runs/weak]
           [--point R,GAMMA,NZ,STEPS[,MODES]] ... [--factor-gb 6]
@@ -47,11 +48,13 @@ from pyanalysis.pde.stability import settled_state, wavenumber
 DEFAULT_POINTS = [
     (160.0, 1.2, 1584, 1584, (1,)), (160.0, 1.2, 1584, 3168, (1,)), (160.0, 1.2, 1584, 6336, (1,)),
     (160.0, 1.2, 3168, 3152, (1, 2, 3, 4)), (160.0, 1.2, 3168, 6304, (1,)),
-    (160.0, 1.2, 3168, 12608, (1,)), (160.0, 1.2, 6336, 3152, (1,)),
-    (160.0, 1.2, 6336, 6304, (1,)), (160.0, 1.2, 12672, 3152, (1,)),
-    (160.0, 1.6, 3168, 3152, (1, 2)), (160.0, 2.0, 3168, 6304, (1, 2)),
+    (160.0, 1.2, 6336, 3152, (1,)), (160.0, 1.2, 6336, 6304, (1,)),
+    (160.0, 1.2, 12672, 3152, (1,)),
+    (160.0, 1.6, 3168, 3152, (1, 2)), (160.0, 1.6, 6336, 3152, (1,)),
+    (160.0, 2.0, 3168, 6304, (1, 2)),
     (320.0, 1.2, 3168, 3152, (1, 2)), (320.0, 1.2, 3168, 6304, (1,)),
-    (320.0, 1.2, 6336, 6304, (1,)),
+    (320.0, 1.2, 6336, 3152, (1,)), (320.0, 1.2, 6336, 6304, (1,)),
+    (320.0, 1.2, 12672, 6304, (1,)),
 ]
 
 
@@ -165,12 +168,14 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     (out / "weak.md").write_text("\n".join(rows) + "\n\n" + "\n".join(orders) + "\n")
 
     figure, axes = plt.subplots(figsize=(6.4, 4.2))
-    for (R, gamma) in sorted({(r["R"], r["gamma"]) for r in records}):
-        for steps in sorted({r["steps"] for r in records if (r["R"], r["gamma"]) == (R, gamma)}):
-            line = sorted((r["nz"], _m1(r)) for r in records
-                          if (r["R"], r["gamma"], r["steps"]) == (R, gamma, steps))
-            if len(line) > 1 or gamma == 1.2:
-                axes.plot(*zip(*line), "o-", label=f"R = {R:g}, Γ = {gamma:g}, {steps} steps")
+    def octave(steps: int) -> int:  # 3152 and 3168 steps on one line
+        return round(math.log2(steps))
+
+    for (R, gamma, band) in sorted({(r["R"], r["gamma"], octave(r["steps"])) for r in records}):
+        group = [r for r in records if (r["R"], r["gamma"], octave(r["steps"])) == (R, gamma, band)]
+        line = sorted((r["nz"], _m1(r)) for r in group)
+        axes.plot(*zip(*line), "o-", label=f"R = {R:g}, Γ = {gamma:g}, "
+                  f"{'/'.join(str(s) for s in sorted({r['steps'] for r in group}))} steps")
     axes.axhline(0.0, color="k", lw=0.8)
     axes.set_xscale("log", base=2)
     axes.set_xlabel("cells in z")
