@@ -22,11 +22,11 @@ __all__ = ["FACTOR_BYTES_PER_CELL_STEP", "FACTOR_MEMORY", "MAX_GRID", "STATE_BYT
            "BedParameters", "Grid", "check_grid", "map_memory"]
 
 #: Cells times steps a period above which a grid is refused unless asked for:
-#: each period of it is some minutes of marching (the paper's scene resolves
-#: at 800 x 800; R = 80 at half of its resolving grid, 3168 x 3152, marches
-#: a period in about a minute) and its state is recorded over the period
-#: (:data:`STATE_BYTES_PER_CELL_STEP`).  A mistyped fineness, height or
-#: Reynolds number must not fill the memory or the day.
+#: a period costs like cells times steps (12672 x 3152, 2.4 times this, marches
+#: one in about 34 s, and its exponent takes twice its state: docs/pde.md) and
+#: the state is recorded over the period (:data:`STATE_BYTES_PER_CELL_STEP`).
+#: A mistyped fineness, height or Reynolds number must not fill the memory or
+#: the day.
 MAX_GRID = 4096 * 4096
 #: Memory of the recorded period per cell and step: the stage and the end
 #: state of every step, density and velocity, 8 bytes each.
