@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from pyanalysis.analysis.convergence import richardson
 from pyanalysis.pde.base import regrid
 from pyanalysis.pde.floquet import floquet_modes
 from pyanalysis.pde.params import BedParameters, Grid
@@ -71,15 +72,14 @@ def point_name(R: float, gamma: float, nz: int, steps: int) -> str:
 def _start(out: Path, R: float, gamma: float, nz: int, steps: int) -> np.ndarray | None:
     """The state of the finest point of this R and drive already in ``out`` that is
     no finer than (``nz``, ``steps``) in either, on ``nz`` cells; None for none."""
-    best = None
-    for path in out.glob(f"R{R:g}_g{gamma:g}_*.state.npy"):
-        cells, its_steps = (int(n) for n in path.name.split("_")[2].split(".")[0].split("x"))
-        if cells <= nz and its_steps <= steps and (best is None or (cells, its_steps) > best[0]):
-            best = ((cells, its_steps), path)
-    if best is None:
+    grids = [(r["nz"], r["steps"]) for r in map(json.loads, (p.read_text() for p in
+             out.glob(f"R{R:g}_g{gamma:g}_*.json")))]
+    coarser = [g for g in grids if g[0] <= nz and g[1] <= steps]
+    if not coarser:
         return None
-    y = np.load(best[1])
-    return y if best[0][0] == nz else regrid(y, nz)
+    cells, its_steps = max(coarser)
+    y = np.load(out / f"{point_name(R, gamma, cells, its_steps)}.state.npy")
+    return y if cells == nz else regrid(y, nz)
 
 
 def run_point(out: Path, R: float, gamma: float, nz: int, steps: int, modes: tuple[int, ...],
@@ -124,8 +124,8 @@ def _near(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
 
 def refinements(records: list[dict[str, Any]]) -> list[str]:
     """Each three points of one R and drive that double one direction, the other
-    fixed (to 1%): the observed order ln(d1/d2)/ln 2 and the Richardson limit of
-    that direction."""
+    fixed (to 1%): the observed order and, where it is within ASYMPTOTIC of the
+    scheme's, the Richardson limit of that direction."""
     lines = []
     for r in sorted(records, key=lambda r: (r["R"], r["gamma"], r["nz"], r["steps"])):
         for name in ("cells", "steps"):
@@ -137,18 +137,23 @@ def refinements(records: list[dict[str, Any]]) -> list[str]:
             values = [_m1(f) for f in found if f is not None]
             label = " → ".join(f"{f['nz']}×{f['steps']}" for f in found if f is not None)
             d1, d2 = values[1] - values[0], values[2] - values[1]
-            if d1 == 0 or d2 / d1 <= 0:
+            # A limit only from a sequence near the scheme's order: the others
+            # are not yet asymptotic, and extrapolating them is not a result
+            fit = richardson(*values, order_range=(SCHEME_ORDER - ASYMPTOTIC,
+                                                   SCHEME_ORDER + ASYMPTOTIC))
+            if not fit.monotone:
                 lines.append(f"| {r['R']:g} | {r['gamma']:g} | {name} | {label} | "
                              f"increments {d1:+.6f}, {d2:+.6f}: not monotone | |")
                 continue
-            order = math.log(d1 / d2) / math.log(2.0)
-            # A limit only from a sequence near the scheme's order: the others
-            # are not yet asymptotic, and extrapolating them is not a result
-            limit = (f"{values[2] + d2 / (2.0**order - 1.0):+.6f}"
-                     if abs(order - SCHEME_ORDER) <= ASYMPTOTIC else "none: not asymptotic")
+            limit = f"{fit.value:+.6f}" if fit.plausible else "none: not asymptotic"
             lines.append(f"| {r['R']:g} | {r['gamma']:g} | {name} | {label} | increments "
-                         f"{d1:+.6f}, {d2:+.6f}: order {order:.2f} | {limit} |")
+                         f"{d1:+.6f}, {d2:+.6f}: order {fit.order:.2f} | {limit} |")
     return lines
+
+
+def _octave(steps: int) -> int:
+    """The power of two nearest ``steps``: 3152 and 3168 steps plot on one line."""
+    return round(math.log2(steps))
 
 
 def write_report(out: Path, records: list[dict[str, Any]]) -> None:
@@ -168,11 +173,9 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     (out / "weak.md").write_text("\n".join(rows) + "\n\n" + "\n".join(orders) + "\n")
 
     figure, axes = plt.subplots(figsize=(6.4, 4.2))
-    def octave(steps: int) -> int:  # 3152 and 3168 steps on one line
-        return round(math.log2(steps))
-
-    for (R, gamma, band) in sorted({(r["R"], r["gamma"], octave(r["steps"])) for r in records}):
-        group = [r for r in records if (r["R"], r["gamma"], octave(r["steps"])) == (R, gamma, band)]
+    for key in sorted({(r["R"], r["gamma"], _octave(r["steps"])) for r in records}):
+        R, gamma, _ = key
+        group = [r for r in records if (r["R"], r["gamma"], _octave(r["steps"])) == key]
         line = sorted((r["nz"], _m1(r)) for r in group)
         axes.plot(*zip(*line), "o-", label=f"R = {R:g}, Γ = {gamma:g}, "
                   f"{'/'.join(str(s) for s in sorted({r['steps'] for r in group}))} steps")
