@@ -34,16 +34,20 @@ import json
 import math
 import resource
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.optimize import brentq
 
-from pyanalysis.analysis.convergence import richardson
+from pyanalysis.analysis.convergence import limit_band, richardson
 from pyanalysis.pde.base import regrid
 from pyanalysis.pde.floquet import floquet_modes
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.stability import settled_state, wavenumber
+from pyanalysis.theory.onset import Method, peak_function
+from pyanalysis.theory.stability import ModelParameters
 
 #: R, Gamma, cells, steps a period, modes
 DEFAULT_POINTS = [
@@ -63,6 +67,11 @@ DEFAULT_POINTS = [
 SCHEME_ORDER = 2.0
 #: How far from it an observed order may be for its Richardson limit to be given
 ASYMPTOTIC = 0.25
+ASYMPTOTIC_ORDERS = (SCHEME_ORDER - ASYMPTOTIC, SCHEME_ORDER + ASYMPTOTIC)
+#: The least a halving of the step has shrunk the next halving's effect: order 0.58, on
+#: 1584 cells at R = 160, the lowest the step showed; so beyond a measured halving d
+#: the step moves the exponent by at most d/(STEP_SHRINK - 1)
+STEP_SHRINK = 2.0**0.58
 
 
 def point_name(R: float, gamma: float, nz: int, steps: int) -> str:
@@ -139,8 +148,7 @@ def refinements(records: list[dict[str, Any]]) -> list[str]:
             d1, d2 = values[1] - values[0], values[2] - values[1]
             # A limit only from a sequence near the scheme's order: the others
             # are not yet asymptotic, and extrapolating them is not a result
-            fit = richardson(*values, order_range=(SCHEME_ORDER - ASYMPTOTIC,
-                                                   SCHEME_ORDER + ASYMPTOTIC))
+            fit = richardson(values[0], values[1], values[2], order_range=ASYMPTOTIC_ORDERS)
             if not fit.monotone:
                 lines.append(f"| {r['R']:g} | {r['gamma']:g} | {name} | {label} | "
                              f"increments {d1:+.6f}, {d2:+.6f}: not monotone | |")
@@ -148,6 +156,112 @@ def refinements(records: list[dict[str, Any]]) -> list[str]:
             limit = f"{fit.value:+.6f}" if fit.plausible else "none: not asymptotic"
             lines.append(f"| {r['R']:g} | {r['gamma']:g} | {name} | {label} | increments "
                          f"{d1:+.6f}, {d2:+.6f}: order {fit.order:.2f} | {limit} |")
+    return lines
+
+
+@dataclass(frozen=True)
+class CellsLimit:
+    """The m = 1 exponent's limit at one R and drive, as a band.
+
+    ``low``/``high`` bound the limit in the cells from the two finest grids that
+    double them at one step (orders within ASYMPTOTIC of the scheme's: every
+    three-grid sequence measured 1.90-1.98), widened by the most the step can
+    still move it, where a halving of the step was measured on no finer cells.
+    """
+
+    R: float
+    gamma: float
+    grids: tuple[tuple[int, int], tuple[int, int]]
+    low: float
+    high: float
+    step_checked: bool
+    kind: str
+
+    @property
+    def mid(self) -> float:
+        return 0.5 * (self.low + self.high)
+
+    @property
+    def sign(self) -> str:
+        if self.low > 0:
+            return "grows" if self.step_checked else "grows in the cells, step unchecked"
+        if self.high < 0:
+            return "decays" if self.step_checked else "decays in the cells, step unchecked"
+        return "undecided"
+
+
+def _step_shift(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
+                steps: int) -> float | None:
+    """The most the step beyond ``steps`` can move the exponent, from the halving
+    measured at ``steps`` on the finest cells up to ``nz`` (the effect shrinks
+    as the cells refine: 4–6 times a doubling); None where none was measured."""
+    for cells in sorted({r["nz"] for r in records if r["nz"] <= nz}, reverse=True):
+        here = _near(records, R, gamma, cells, steps)
+        finer, coarser = (_near(records, R, gamma, cells, s) for s in (2 * steps, steps // 2))
+        if here and finer:
+            return (_m1(finer) - _m1(here)) * STEP_SHRINK / (STEP_SHRINK - 1)
+        if here and coarser:
+            return (_m1(here) - _m1(coarser)) / (STEP_SHRINK - 1)
+    return None
+
+
+def cells_limits(records: list[dict[str, Any]]) -> list[CellsLimit]:
+    """Per R and drive, the limit from its finest pair of grids that double the
+    cells at one step (the most cells, then the most steps)."""
+    limits = []
+    for R, gamma in sorted({(r["R"], r["gamma"]) for r in records}):
+        pairs = [(coarse, fine) for fine in records for coarse in
+                 [_near(records, R, gamma, fine["nz"] // 2, fine["steps"])]
+                 if (fine["R"], fine["gamma"]) == (R, gamma) and coarse is not None]
+        if not pairs:
+            continue
+        coarse, fine = max(pairs, key=lambda p: (p[1]["nz"], p[1]["steps"]))
+        low, high = limit_band(_m1(coarse), _m1(fine), ASYMPTOTIC_ORDERS)
+        shift = _step_shift(records, R, gamma, fine["nz"], fine["steps"])
+        if shift is not None:
+            low, high = low + min(shift, 0.0), high + max(shift, 0.0)
+        kind = next(m for m in fine["modes"] if m["m"] == 1)["kinds"][0]
+        limits.append(CellsLimit(R, gamma, ((coarse["nz"], coarse["steps"]),
+                                            (fine["nz"], fine["steps"])),
+                                 low, high, shift is not None, kind))
+    return limits
+
+
+def _zero_in_log_r(points: list[tuple[float, float]]) -> float | None:
+    """Where the broken line through (ln R, value) first crosses zero upwards."""
+    for (r0, v0), (r1, v1) in zip(points, points[1:]):
+        if v0 < 0 <= v1:
+            return math.exp(math.log(r0) + (math.log(r1) - math.log(r0)) * -v0 / (v1 - v0))
+    return None
+
+
+def _theory_onset_r(method: Method, gamma: float) -> float:
+    """R where the paper's theory (m = 1, maximised over q) changes sign at ``gamma``."""
+    def peak(R: float) -> float:
+        return peak_function(method, ModelParameters(R=R, T=10.0, L=10.0, m=1))(gamma).value
+    return float(brentq(peak, 0.5, 160.0, xtol=1e-3))
+
+
+def neutral_curve(limits: list[CellsLimit]) -> list[str]:
+    """Per drive, R_c: the bracket between the largest R that decays and the
+    smallest that grows, and where the bands' lines cross zero between them."""
+    lines = []
+    for gamma in sorted({c.gamma for c in limits}):
+        column = sorted((c for c in limits if c.gamma == gamma), key=lambda c: c.R)
+        grows = [c.R for c in column if c.sign == "grows"]
+        decays = [c.R for c in column if c.sign == "decays" and (not grows or c.R < grows[0])]
+        theories = (f"{_theory_onset_r('averaged', gamma):.2f} | "
+                    f"{_theory_onset_r('floquet', gamma):.2f}")
+        if not grows or not decays:
+            lines.append(f"| {gamma:g} | no crossing decided (R {column[0].R:g}–{column[-1].R:g}: "
+                         f"{', '.join(c.sign for c in column)}) | | | {theories} |")
+            continue
+        inside = [c for c in column if decays[-1] <= c.R <= grows[0]]
+        ends = [_zero_in_log_r([(c.R, getattr(c, end)) for c in inside])
+                for end in ("high", "mid", "low")]
+        onset = next(c for c in inside if c.R == grows[0])
+        lines.append(f"| {gamma:g} | {decays[-1]:g}–{grows[0]:g} | {ends[1]:.0f} "
+                     f"({ends[0]:.0f}–{ends[2]:.0f}) | m = 1, {onset.kind} | {theories} |")
     return lines
 
 
@@ -170,9 +284,19 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
                     f"{sum(m['s'] for m in r['modes']):.0f} | {r['maxrss_GB']:.1f} |")
     orders = ["| R | Γ | refined | grids | increments, observed order | its limit |",
               "| --- | --- | --- | --- | --- | --- |", *refinements(records)]
-    (out / "weak.md").write_text("\n".join(rows) + "\n\n" + "\n".join(orders) + "\n")
+    limits = cells_limits(records)
+    bands = ["| R | Γ | grids | limit (cells, step) | sign | leading multiplier |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for c in limits:
+        bands.append(f"| {c.R:g} | {c.gamma:g} | "
+                     f"{' → '.join(f'{nz}×{steps}' for nz, steps in c.grids)} | "
+                     f"{c.low:+.6f} to {c.high:+.6f} | {c.sign} | {c.kind} |")
+    curve = ["| Γ | R_c bracket | R_c (range) | at onset | averaged R_c | eq. 9 R_c |",
+             "| --- | --- | --- | --- | --- | --- |", *neutral_curve(limits)]
+    (out / "weak.md").write_text("\n\n".join("\n".join(t) for t in (rows, orders, bands, curve))
+                                 + "\n")
 
-    figure, axes = plt.subplots(figsize=(6.4, 4.2))
+    figure, (axes, onset) = plt.subplots(1, 2, figsize=(11, 4.2))
     for key in sorted({(r["R"], r["gamma"], _octave(r["steps"])) for r in records}):
         R, gamma, _ = key
         group = [r for r in records if (r["R"], r["gamma"], _octave(r["steps"])) == key]
@@ -184,6 +308,16 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     axes.set_xlabel("cells in z")
     axes.set_ylabel("m = 1 exponent")
     axes.legend(fontsize=7)
+    for gamma in sorted({c.gamma for c in limits}):
+        column = sorted((c for c in limits if c.gamma == gamma), key=lambda c: c.R)
+        onset.errorbar([c.R for c in column], [c.mid for c in column],
+                       yerr=[[c.mid - c.low for c in column], [c.high - c.mid for c in column]],
+                       fmt="o-", capsize=3, label=f"Γ = {gamma:g}")
+    onset.axhline(0.0, color="k", lw=0.8)
+    onset.set_xscale("log", base=2)
+    onset.set_xlabel("R")
+    onset.set_ylabel("m = 1 exponent, limit of the cells")
+    onset.legend(fontsize=7)
     figure.tight_layout()
     figure.savefig(out / "weak.png", dpi=120)
 

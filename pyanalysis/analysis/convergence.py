@@ -18,6 +18,7 @@ from pyanalysis.errors import ParameterError, check_finite
 __all__ = [
     "Extrapolation",
     "richardson",
+    "limit_band",
     "observed_order",
     "relative_error",
     "phase_difference",
@@ -107,6 +108,30 @@ def richardson(coarse: float, medium: float, fine: float, ratio: float = 2.0,
     value = fine + (fine - medium) / (ratio**order - 1)
     return Extrapolation(value=value, order=order, monotone=True, plausible=True,
                          fine_error=abs(fine - value))
+
+
+def limit_band(coarse: float, fine: float, order_range: tuple[float, float],
+               ratio: float = 2.0) -> tuple[float, float]:
+    """The limit from two runs, as the band that the orders in ``order_range`` give.
+
+    Two runs cannot show their order; where a third was not affordable but
+    neighbouring sequences of the same family measured theirs, the limit lies
+    in ``fine + (fine - coarse)/(ratio^p - 1)`` for p over that range.
+
+    Returns
+    -------
+    (low, high) : tuple of float
+        The band's ends, ``low <= high``; it contains ``fine`` only when the runs agree.
+    """
+    coarse, fine = check_finite("coarse", coarse), check_finite("fine", fine)
+    ratio = check_finite("ratio", ratio)
+    if ratio <= 1:
+        raise ParameterError("ratio", ratio, "ratio > 1")
+    low, high = (check_finite("order_range", x) for x in order_range)
+    if not 0 < low <= high:
+        raise ParameterError("order_range", order_range, "0 < low <= high")
+    ends = [fine + (fine - coarse) / (ratio**p - 1) for p in (low, high)]
+    return min(ends), max(ends)
 
 
 def observed_order(spacing: ArrayLike, error: ArrayLike) -> float:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pyanalysis.analysis.convergence import (
+    limit_band,
     observed_order,
     pareto_front,
     phase_difference,
@@ -62,6 +63,30 @@ def test_richardson_does_not_extrapolate_with_an_implausible_order() -> None:
 def test_richardson_refuses_a_ratio_of_one() -> None:
     with pytest.raises(ParameterError, match="ratio"):
         richardson(1.0, 2.0, 3.0, ratio=1.0)
+
+
+@pytest.mark.parametrize("order", [1.8, 2.0, 2.2])
+def test_limit_band_holds_the_limit_of_runs_whose_order_lies_in_its_range(order: float) -> None:
+    f0, c = -5e-4, 3e-3
+    coarse, fine = (f0 + c * h**order for h in (1.0, 0.5))
+    low, high = limit_band(coarse, fine, (1.75, 2.25))
+    assert low <= f0 <= high
+    # and the band's ends are those orders' exact limits
+    assert high - low == pytest.approx((fine - coarse) * (1 / (2**2.25 - 1) - 1 / (2**1.75 - 1)))
+
+
+def test_limit_band_misses_the_limit_of_runs_of_a_lower_order() -> None:
+    # First-order runs extrapolated as if second-order stop short of their limit
+    coarse, fine = 1.0 + 0.4, 1.0 + 0.2
+    low, high = limit_band(coarse, fine, (1.75, 2.25))
+    assert low > 1.0
+    assert high < fine
+
+
+@pytest.mark.parametrize("bad", [(0.0, 2.0), (2.25, 1.75), (-1.0, 2.0)])
+def test_limit_band_refuses_an_order_range_that_is_not_positive_and_ordered(bad: tuple) -> None:
+    with pytest.raises(ParameterError, match="order_range"):
+        limit_band(1.0, 0.5, bad)
 
 
 def test_observed_order_of_a_power_law() -> None:
