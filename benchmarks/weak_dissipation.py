@@ -42,6 +42,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from pyanalysis.analysis.convergence import limit_band, richardson
+from pyanalysis.errors import StageFailed
 from pyanalysis.pde.base import regrid
 from pyanalysis.pde.floquet import floquet_modes
 from pyanalysis.pde.params import BedParameters, Grid
@@ -101,9 +102,21 @@ def run_point(out: Path, R: float, gamma: float, nz: int, steps: int, modes: tup
             return record
     params, grid = BedParameters(gamma=gamma, R=R), Grid(nz, steps)
     started = time.perf_counter()
-    base = settled_state(params, grid, start=_start(out, R, gamma, nz, steps))
+    start = _start(out, R, gamma, nz, steps)
+    try:
+        base = settled_state(params, grid, start=start)
+    except StageFailed:
+        if start is None:
+            raise
+        # An interpolated shock can be too steep for the first steps' stages
+        # where the bed's own evolution on this grid is not (R = 320, Gamma = 2)
+        print(f"{point_name(R, gamma, nz, steps)}: the interpolated start failed; "
+              "starting from the hydrostatic bed", flush=True)
+        start = None
+        base = settled_state(params, grid)
     record = {"R": R, "gamma": gamma, "nz": nz, "steps": steps,
               "state_s": time.perf_counter() - started, "periods": base.periods_marched,
+              "interpolated_start": start is not None,
               "summary": base.summary(), "modes": []}
     np.save(out / f"{point_name(R, gamma, nz, steps)}.state.npy", base.states[0])
     for m in modes:
