@@ -17,11 +17,16 @@ base state's summary, its periods and seconds, each mode's leading multipliers,
 matvecs and seconds, the peak memory) and its state at t = 0 as ``.state.npy``;
 a point already there is read, not rerun, and a point starts from the state of
 the finest point of its R and drive already there that is no finer in cells
-or steps (interpolated in z where the cells differ), which changes the periods marched,
-not the state.  Then ``weak.md`` tabulates every point and, for each three
-grids that differ in one direction only, the observed order and, where it
-is within 0.25 of the scheme's 2, the Richardson estimate of that
-direction's limit; ``weak.png`` plots m = 1 against the cells.
+or steps (interpolated in z where the cells differ; from the hydrostatic bed where
+that start fails its first steps), which changes the periods marched, not the
+state.  Then ``weak.md`` tabulates every point; for each three grids that
+differ in one direction only, the observed order and, where it is within 0.25
+of the scheme's 2, the Richardson estimate of that direction's limit; for each R
+and drive, the limit of its two finest grids in the cells over those orders,
+widened by the step's bound where a halving of the step was measured; and for
+each drive, R_c between the largest R that decays and the smallest that grows,
+beside the paper's two theories' R_c.  ``weak.png`` plots m = 1 against the
+cells, and the limits against R.
 
 The default series takes about 2 hours on one core of the 2-core machine
 (docs/pde.md, "Weak dissipation", gives each point's time).
