@@ -335,7 +335,8 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     onset.set_xscale("log", base=2)
     onset.set_xlabel("R")
     onset.set_ylabel("m = 1 exponent, limit of the cells")
-    onset.legend(fontsize=7)
+    if limits:
+        onset.legend(fontsize=7)
     figure.tight_layout()
     figure.savefig(out / "weak.png", dpi=120)
 
