@@ -1,0 +1,87 @@
+"""The weak-dissipation benchmark's reading of its points: limits, signs and R_c.
+
+Synthetic points whose exponents follow e(h, dt) = limit + C h^2 + D dt, so
+that what the report must conclude is known exactly.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import pytest
+
+
+def _benchmark() -> ModuleType:
+    path = Path(__file__).parents[2] / "benchmarks" / "weak_dissipation.py"
+    spec = importlib.util.spec_from_file_location("weak_dissipation", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # a dataclass looks its module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+weak = _benchmark()
+
+
+def point(R: float, nz: int, steps: int, exponent: float, gamma: float = 1.2) -> dict[str, Any]:
+    return {"R": R, "gamma": gamma, "nz": nz, "steps": steps,
+            "modes": [{"m": 1, "exponents": [exponent], "kinds": ["real positive"]}]}
+
+
+def series(R: float, limit: float, cells: float = 4e-3, step: float | None = 0.5
+           ) -> list[dict[str, Any]]:
+    """Two cell counts at 6304 steps, second order in the cells; and, unless
+    ``step`` is None, the finer cells at 3152 steps too, first order in the step."""
+    def exponent(nz: int, steps: int) -> float:
+        return limit + cells * (3168 / nz) ** 2 * 0.5 - (step or 0.0) * 1e-4 * 6304 / steps
+    grids = [(3168, 6304), (6336, 6304)] + ([(6336, 3152)] if step is not None else [])
+    return [point(R, nz, steps, exponent(nz, steps)) for nz, steps in grids]
+
+
+def test_a_second_order_pair_bounds_its_limit_and_the_step_widens_it_upwards() -> None:
+    (limit,) = weak.cells_limits(series(160.0, -5e-4))
+    # At 6304 steps the step's error is -5e-5: the cells' band holds -5.5e-4, and
+    # the measured halving (+5e-5) widens it upwards by d/(STEP_SHRINK - 1), to
+    # hold the limit in both, -5e-4
+    (cells_low, cells_high) = weak.limit_band(*(weak._m1(p) for p in series(160.0, -5e-4)[:2]),
+                                              weak.ASYMPTOTIC_ORDERS)
+    assert cells_low <= -5.5e-4 <= cells_high
+    assert limit.low == cells_low
+    assert limit.high == pytest.approx(cells_high + 5e-5 / (weak.STEP_SHRINK - 1))
+    assert limit.low <= -5e-4 <= limit.high
+    assert limit.step_checked and limit.sign == "decays"
+
+
+def test_signs_need_the_step_checked_and_the_band_clear_of_zero() -> None:
+    unchecked, near = (weak.cells_limits(s)[0] for s in
+                       (series(160.0, -5e-4, step=None), series(200.0, 1e-5)))
+    assert unchecked.sign == "decays in the cells, step unchecked"
+    assert near.sign == "undecided"
+
+
+def test_r_c_lies_between_the_largest_r_that_decays_and_the_smallest_that_grows() -> None:
+    records = series(160.0, -6e-4) + series(200.0, 1e-5) + series(320.0, 1.5e-3)
+    (line,) = weak.neutral_curve(weak.cells_limits(records))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[0] == "1.2" and cells[1] == "160–320"
+    estimate, low, high = (float(x) for x in cells[2].replace("(", "").replace(")", "")
+                           .replace("–", " ").split())
+    assert 160 < low < estimate < high < 320
+    # The undecided R = 200 sits in the range; the decided ends are outside it
+    assert low < 200 < high
+    # the paper's theories' R_c beside it, far below (R_c about 5-9 at Gamma 1.2)
+    assert float(cells[4]) == pytest.approx(5.48, abs=0.01)
+    assert float(cells[5]) == pytest.approx(8.86, abs=0.01)
+
+
+def test_no_crossing_is_claimed_where_no_r_grows() -> None:
+    records = series(160.0, -6e-4) + series(320.0, -2e-4)
+    (line,) = weak.neutral_curve(weak.cells_limits(records))
+    assert "no crossing decided" in line
+    assert not math.isnan(float(line.strip("|").split("|")[-1]))
