@@ -7,7 +7,9 @@ period.  At R = 160 the resolving grid (pyanalysis.pde.params.Grid.resolving)
 is 12656 x 12576; the default series goes to 12672 cells at 3152 steps and to
 6336 steps at 1584 cells, each direction refined alone, so that an observed
 order can be read from three grids that differ in one of them; at R = 320
-(resolving grid 25312 x 25152) it goes to 12672 cells at 6304 steps.
+(resolving grid 25312 x 25152) it goes to 12672 cells at 6304 steps.  Between
+them (R = 200, 240) and at Gamma = 1.6 and 2.0 it runs pairs, 3168 and 6336
+cells at one step, and a halving of the step, for the limit bands that place R_c.
 
 Run:  .venv/bin/python benchmarks/weak_dissipation.py [--out runs/weak]
           [--point R,GAMMA,NZ,STEPS[,MODES]] ... [--factor-gb 6]
@@ -61,11 +63,19 @@ DEFAULT_POINTS = [
     (160.0, 1.2, 3168, 3152, (1, 2, 3, 4)), (160.0, 1.2, 3168, 6304, (1,)),
     (160.0, 1.2, 6336, 3152, (1,)), (160.0, 1.2, 6336, 6304, (1,)),
     (160.0, 1.2, 12672, 3152, (1,)),
-    (160.0, 1.6, 3168, 3152, (1, 2)), (160.0, 1.6, 6336, 3152, (1,)),
-    (160.0, 2.0, 3168, 6304, (1, 2)),
+    (160.0, 1.6, 3168, 3152, (1, 2)), (160.0, 1.6, 3168, 6304, (1,)), (160.0, 1.6, 6336, 3152, (1,)),
+    (160.0, 2.0, 3168, 6304, (1, 2)), (160.0, 2.0, 3168, 12608, (1,)),
+    (160.0, 2.0, 6336, 6304, (1,)),
+    (200.0, 1.2, 3168, 3152, (1,)), (200.0, 1.2, 3168, 6304, (1,)),
+    (200.0, 1.2, 6336, 3152, (1,)), (200.0, 1.2, 6336, 6304, (1,)),
+    (240.0, 1.2, 3168, 6304, (1,)), (240.0, 1.2, 6336, 3152, (1,)), (240.0, 1.2, 6336, 6304, (1,)),
+    (240.0, 1.6, 3168, 6304, (1,)), (240.0, 1.6, 6336, 6304, (1,)),
     (320.0, 1.2, 3168, 3152, (1, 2)), (320.0, 1.2, 3168, 6304, (1,)),
     (320.0, 1.2, 6336, 3152, (1,)), (320.0, 1.2, 6336, 6304, (1,)),
-    (320.0, 1.2, 12672, 6304, (1,)), (320.0, 1.6, 6336, 6304, (1,)),
+    (320.0, 1.2, 12672, 6304, (1,)),
+    (320.0, 1.6, 3168, 6304, (1,)), (320.0, 1.6, 3168, 12608, (1,)), (320.0, 1.6, 6336, 6304, (1,)),
+    (320.0, 2.0, 3168, 6304, (1,)), (320.0, 2.0, 3168, 12608, (1,)),
+    (320.0, 2.0, 6336, 12608, (1,)),
 ]
 
 
@@ -75,8 +85,8 @@ SCHEME_ORDER = 2.0
 ASYMPTOTIC = 0.25
 ASYMPTOTIC_ORDERS = (SCHEME_ORDER - ASYMPTOTIC, SCHEME_ORDER + ASYMPTOTIC)
 #: The least a halving of the step has shrunk the next halving's effect: order 0.58, on
-#: 1584 cells at R = 160, the lowest the step showed; so beyond a measured halving d
-#: the step moves the exponent by at most d/(STEP_SHRINK - 1)
+#: 1584 cells at R = 160, the lowest the step showed; so where only one halving was
+#: measured, the step beyond it moves the exponent by at most d/(STEP_SHRINK - 1)
 STEP_SHRINK = 2.0**0.58
 
 
@@ -210,16 +220,33 @@ class CellsLimit:
 
 def _step_shift(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
                 steps: int) -> float | None:
-    """The most the step beyond ``steps`` can move the exponent, from the halving
-    measured at ``steps`` on the finest cells up to ``nz`` (the effect shrinks
-    as the cells refine: 4–6 times a doubling); None where none was measured."""
+    """The most the step beyond ``steps`` can move the exponent, from the halvings
+    measured about ``steps`` on the finest cells up to ``nz`` (the effect shrinks
+    as the cells refine: 4–6 times a doubling); None where none was measured.
+
+    Beyond the last measured halving d the rest is d/(shrink - 1), with the shrink
+    that two successive halvings there show, else STEP_SHRINK; a halving that does
+    not shrink the next bounds nothing (infinite).
+    """
     for cells in sorted({r["nz"] for r in records if r["nz"] <= nz}, reverse=True):
-        here = _near(records, R, gamma, cells, steps)
-        finer, coarser = (_near(records, R, gamma, cells, s) for s in (2 * steps, steps // 2))
-        if here and finer:
-            return (_m1(finer) - _m1(here)) * STEP_SHRINK / (STEP_SHRINK - 1)
-        if here and coarser:
-            return (_m1(here) - _m1(coarser)) / (STEP_SHRINK - 1)
+        chain = [_near(records, R, gamma, cells, s)
+                 for s in (steps // 2, steps, 2 * steps, 4 * steps)]
+        if chain[1] is None:
+            continue
+        # the halvings N/2 -> N, N -> 2N, 2N -> 4N that were run, unbroken
+        first, last = (0 if chain[0] is not None else 1), 1
+        while last < 3 and chain[last + 1] is not None:
+            last += 1
+        halvings = np.diff([_m1(p) for p in chain[first:last + 1] if p is not None])
+        if not halvings.size:
+            continue
+        shrink = STEP_SHRINK
+        if halvings.size > 1:
+            shrink = halvings[-2] / halvings[-1] if halvings[-2] * halvings[-1] > 0 else 0.0
+        if shrink <= 1:
+            return math.copysign(math.inf, halvings[-1])
+        beyond = halvings[1 - first:].sum()  # the halvings past N
+        return float(beyond + halvings[-1] / (shrink - 1))
     return None
 
 

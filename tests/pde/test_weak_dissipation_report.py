@@ -58,6 +58,23 @@ def test_a_second_order_pair_bounds_its_limit_and_the_step_widens_it_upwards() -
     assert limit.step_checked and limit.sign == "decays"
 
 
+@pytest.mark.parametrize("order", [1.0, 2.0])
+def test_three_step_counts_bound_the_step_by_the_shrink_they_show(order: float) -> None:
+    # The exponent rises by 4e-3 (6304/steps)^order with the step: run at 3152, 6304
+    # and 12608 steps on the finer cells, the bound beyond 6304 is then exact
+    records = [point(320.0, nz, steps, 1e-4 * (3168 / nz) ** 2 - 4e-3 * (6304 / steps) ** order)
+               for nz, steps in [(3168, 6304), (6336, 6304), (6336, 3152), (6336, 12608)]]
+    shift = weak._step_shift(records, 320.0, 1.2, 6336, 6304)
+    assert shift == pytest.approx(4e-3)
+
+
+def test_a_step_whose_halvings_do_not_shrink_bounds_nothing() -> None:
+    records = [point(320.0, 6336, steps, value) for steps, value in
+               [(3152, -3e-3), (6304, -2e-3), (12608, -1e-3)]] + [point(320.0, 3168, 6304, 0.0)]
+    (limit,) = weak.cells_limits(records)
+    assert limit.high == math.inf and limit.sign == "undecided"
+
+
 def test_signs_need_the_step_checked_and_the_band_clear_of_zero() -> None:
     unchecked, near = (weak.cells_limits(s)[0] for s in
                        (series(160.0, -5e-4, step=None), series(200.0, 1e-5)))
