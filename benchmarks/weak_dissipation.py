@@ -8,7 +8,7 @@ is 12656 x 12576; the default series goes to 12672 cells at 3152 steps and to
 6336 steps at 1584 cells, each direction refined alone, so that an observed
 order can be read from three grids that differ in one of them; at R = 320
 (resolving grid 25312 x 25152) it goes to 12672 cells at 6304 steps.  Between
-them (R = 200, 240) and at Gamma = 1.6 and 2.0 it runs pairs, 3168 and 6336
+them (R = 200-280) and at Gamma = 1.6 and 2.0 it runs pairs, 3168 and 6336
 cells at one step, and a halving of the step, for the limit bands that place R_c.
 
 Run:  .venv/bin/python benchmarks/weak_dissipation.py [--out runs/weak]
@@ -30,8 +30,9 @@ each drive, R_c between the largest R that decays and the smallest that grows,
 beside the paper's two theories' R_c.  ``weak.png`` plots m = 1 against the
 cells, and the limits against R.
 
-The default series takes about 2 hours on one core of the 2-core machine
-(docs/pde.md, "Weak dissipation", gives each point's time).
+The default series takes about 8 hours of one core of the 2-core machine
+(docs/pde.md, "Weak dissipation", gives each point's time); it runs one point
+at a time, so two runs with disjoint ``--point`` lists use both cores.
 """
 
 from __future__ import annotations
@@ -69,13 +70,15 @@ DEFAULT_POINTS = [
     (200.0, 1.2, 3168, 3152, (1,)), (200.0, 1.2, 3168, 6304, (1,)),
     (200.0, 1.2, 6336, 3152, (1,)), (200.0, 1.2, 6336, 6304, (1,)),
     (240.0, 1.2, 3168, 6304, (1,)), (240.0, 1.2, 6336, 3152, (1,)), (240.0, 1.2, 6336, 6304, (1,)),
-    (240.0, 1.6, 3168, 6304, (1,)), (240.0, 1.6, 6336, 6304, (1,)),
+    (240.0, 1.6, 3168, 6304, (1,)), (240.0, 1.6, 3168, 12608, (1,)),
+    (240.0, 1.6, 6336, 6304, (1,)),
+    (280.0, 1.6, 3168, 6304, (1,)), (280.0, 1.6, 6336, 6304, (1,)),
     (320.0, 1.2, 3168, 3152, (1, 2)), (320.0, 1.2, 3168, 6304, (1,)),
     (320.0, 1.2, 6336, 3152, (1,)), (320.0, 1.2, 6336, 6304, (1,)),
     (320.0, 1.2, 12672, 6304, (1,)),
     (320.0, 1.6, 3168, 6304, (1,)), (320.0, 1.6, 3168, 12608, (1,)), (320.0, 1.6, 6336, 6304, (1,)),
     (320.0, 2.0, 3168, 6304, (1,)), (320.0, 2.0, 3168, 12608, (1,)),
-    (320.0, 2.0, 6336, 12608, (1,)),
+    (320.0, 2.0, 3168, 25216, (1,)), (320.0, 2.0, 6336, 12608, (1,)),
 ]
 
 
@@ -341,7 +344,7 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     (out / "weak.md").write_text("\n\n".join("\n".join(t) for t in (rows, orders, bands, curve))
                                  + "\n")
 
-    figure, (axes, onset) = plt.subplots(1, 2, figsize=(11, 4.2))
+    figure, (axes, onset) = plt.subplots(1, 2, figsize=(13, 4.8))
     for key in sorted({(r["R"], r["gamma"], _octave(r["steps"])) for r in records}):
         R, gamma, _ = key
         group = [r for r in records if (r["R"], r["gamma"], _octave(r["steps"])) == key]
@@ -352,7 +355,7 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     axes.set_xscale("log", base=2)
     axes.set_xlabel("cells in z")
     axes.set_ylabel("m = 1 exponent")
-    axes.legend(fontsize=7)
+    axes.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     for gamma in sorted({c.gamma for c in limits}):
         column = sorted((c for c in limits if c.gamma == gamma), key=lambda c: c.R)
         onset.errorbar([c.R for c in column], [c.mid for c in column],
@@ -360,6 +363,7 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
                        fmt="o-", capsize=3, label=f"Γ = {gamma:g}")
     onset.axhline(0.0, color="k", lw=0.8)
     onset.set_xscale("log", base=2)
+    onset.set_xticks(sorted({c.R for c in limits}), [f"{c:g}" for c in sorted({c.R for c in limits})])
     onset.set_xlabel("R")
     onset.set_ylabel("m = 1 exponent, limit of the cells")
     if limits:
