@@ -82,6 +82,9 @@ DEFAULT_POINTS = [
 ]
 
 
+#: The box's width; its height and temperature are BedParameters' defaults (10)
+WIDTH = 10.0
+
 #: The scheme's order in space and in time (central differences, TR-BDF2)
 SCHEME_ORDER = 2.0
 #: How far from it an observed order may be for its Richardson limit to be given
@@ -139,7 +142,7 @@ def run_point(out: Path, R: float, gamma: float, nz: int, steps: int, modes: tup
     np.save(out / f"{point_name(R, gamma, nz, steps)}.state.npy", base.states[0])
     for m in modes:
         started = time.perf_counter()
-        result = floquet_modes(base, wavenumber(m, 10.0), count=2, factor_memory=factor_memory)
+        result = floquet_modes(base, wavenumber(m, WIDTH), count=2, factor_memory=factor_memory)
         record["modes"].append({
             "m": m, "s": time.perf_counter() - started, "matvecs": result.matvecs,
             "multipliers": [[mode.multiplier.real, mode.multiplier.imag] for mode in result.modes],
@@ -232,15 +235,17 @@ def _step_shift(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
     not shrink the next bounds nothing (infinite).
     """
     for cells in sorted({r["nz"] for r in records if r["nz"] <= nz}, reverse=True):
-        chain = [_near(records, R, gamma, cells, s)
-                 for s in (steps // 2, steps, 2 * steps, 4 * steps)]
-        if chain[1] is None:
+        here = _near(records, R, gamma, cells, steps)
+        if here is None:
             continue
-        # the halvings N/2 -> N, N -> 2N, 2N -> 4N that were run, unbroken
-        first, last = (0 if chain[0] is not None else 1), 1
-        while last < 3 and chain[last + 1] is not None:
-            last += 1
-        halvings = np.diff([_m1(p) for p in chain[first:last + 1] if p is not None])
+        # the points at N/2, N, 2N, 4N steps that were run, unbroken
+        coarser = _near(records, R, gamma, cells, steps // 2)
+        run = ([coarser] if coarser else []) + [here]
+        for finer in (_near(records, R, gamma, cells, s) for s in (2 * steps, 4 * steps)):
+            if finer is None:
+                break
+            run.append(finer)
+        halvings = np.diff([_m1(p) for p in run])
         if not halvings.size:
             continue
         shrink = STEP_SHRINK
@@ -248,7 +253,7 @@ def _step_shift(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
             shrink = halvings[-2] / halvings[-1] if halvings[-2] * halvings[-1] > 0 else 0.0
         if shrink <= 1:
             return math.copysign(math.inf, halvings[-1])
-        beyond = halvings[1 - first:].sum()  # the halvings past N
+        beyond = (halvings[1:] if coarser else halvings).sum()  # the halvings past N
         return float(beyond + halvings[-1] / (shrink - 1))
     return None
 
@@ -258,9 +263,11 @@ def cells_limits(records: list[dict[str, Any]]) -> list[CellsLimit]:
     cells at one step (the most cells, then the most steps)."""
     limits = []
     for R, gamma in sorted({(r["R"], r["gamma"]) for r in records}):
-        pairs = [(coarse, fine) for fine in records for coarse in
-                 [_near(records, R, gamma, fine["nz"] // 2, fine["steps"])]
-                 if (fine["R"], fine["gamma"]) == (R, gamma) and coarse is not None]
+        pairs = []
+        for fine in (r for r in records if (r["R"], r["gamma"]) == (R, gamma)):
+            coarse = _near(records, R, gamma, fine["nz"] // 2, fine["steps"])
+            if coarse is not None:
+                pairs.append((coarse, fine))
         if not pairs:
             continue
         coarse, fine = max(pairs, key=lambda p: (p[1]["nz"], p[1]["steps"]))
@@ -285,8 +292,10 @@ def _zero_in_log_r(points: list[tuple[float, float]]) -> float | None:
 
 def _theory_onset_r(method: Method, gamma: float) -> float:
     """R where the paper's theory (m = 1, maximised over q) changes sign at ``gamma``."""
+    temperature = BedParameters(gamma=gamma).T
+
     def peak(R: float) -> float:
-        return peak_function(method, ModelParameters(R=R, T=10.0, L=10.0, m=1))(gamma).value
+        return peak_function(method, ModelParameters(R=R, T=temperature, L=WIDTH, m=1))(gamma).value
     return float(brentq(peak, 0.5, 160.0, xtol=1e-3))
 
 
@@ -363,7 +372,8 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
                        fmt="o-", capsize=3, label=f"Γ = {gamma:g}")
     onset.axhline(0.0, color="k", lw=0.8)
     onset.set_xscale("log", base=2)
-    onset.set_xticks(sorted({c.R for c in limits}), [f"{c:g}" for c in sorted({c.R for c in limits})])
+    computed = sorted({c.R for c in limits})
+    onset.set_xticks(computed, [f"{R:g}" for R in computed])
     onset.set_xlabel("R")
     onset.set_ylabel("m = 1 exponent, limit of the cells")
     if limits:
