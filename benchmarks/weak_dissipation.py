@@ -12,16 +12,22 @@ them (R = 200-280) and at Gamma = 1.6 and 2.0 it runs pairs, 3168 and 6336
 cells at one step, and a halving of the step, for the limit bands that place R_c.
 
 Run:  .venv/bin/python benchmarks/weak_dissipation.py [--out runs/weak]
+          [--records docs/data/weak_dissipation.json]
           [--point R,GAMMA,NZ,STEPS[,MODES]] ... [--factor-gb 6]
 
-Each point is written to ``--out`` as ``R<R>_g<GAMMA>_<NZ>x<STEPS>.json`` (the
-base state's summary, its periods and seconds, each mode's leading multipliers,
-matvecs and seconds, the peak memory) and its state at t = 0 as ``.state.npy``;
-a point already there is read, not rerun, and a point starts from the state of
-the finest point of its R and drive already there that is no finer in cells
-or steps (interpolated in z where the cells differ; from the hydrostatic bed where
-that start fails its first steps), which changes the periods marched, not the
-state.  Then ``weak.md`` tabulates every point; for each three grids that
+Each point's record (the base state's summary, its periods and seconds, each
+mode's leading multipliers, matvecs and seconds, the peak memory) goes into
+``--records``, which the repository keeps, as soon as the point is done; its
+state at t = 0 goes to ``--out`` as ``R<R>_g<GAMMA>_<NZ>x<STEPS>.state.npy``,
+which it does not (a state is megabytes).  A point already recorded is read,
+not rerun, and a point starts from the state of the finest point of its R and
+drive in ``--out`` that is no finer in cells or steps (interpolated in z where
+the cells differ; from the hydrostatic bed where there is none, or where that
+start fails its first steps), which changes the periods marched, not the state.
+The records marked ``recovered`` were run on 2026-12-21 to 24 on a machine whose
+run folder was lost with it: they hold the digits docs/pde.md printed (no
+multipliers, matvecs or summary; a kind only where the docs gave it).
+Then ``weak.md`` tabulates every point recorded; for each three grids that
 differ in one direction only, the observed order and, where it is within 0.25
 of the scheme's 2, the Richardson estimate of that direction's limit; for each R
 and drive, the limit of its two finest grids in the cells over those orders,
@@ -38,6 +44,7 @@ at a time, so two runs with disjoint ``--point`` lists use both cores.
 from __future__ import annotations
 
 import argparse
+import fcntl
 import json
 import math
 import resource
@@ -82,6 +89,9 @@ DEFAULT_POINTS = [
 ]
 
 
+#: Where the points' records are kept
+RECORDS = Path(__file__).parents[1] / "docs" / "data" / "weak_dissipation.json"
+
 #: The box's width; its height and temperature are BedParameters' defaults (10)
 WIDTH = 10.0
 
@@ -100,12 +110,14 @@ def point_name(R: float, gamma: float, nz: int, steps: int) -> str:
     return f"R{R:g}_g{gamma:g}_{nz}x{steps}"
 
 
-def _start(out: Path, R: float, gamma: float, nz: int, steps: int) -> np.ndarray | None:
-    """The state of the finest point of this R and drive already in ``out`` that is
-    no finer than (``nz``, ``steps``) in either, on ``nz`` cells; None for none."""
-    grids = [(r["nz"], r["steps"]) for r in map(json.loads, (p.read_text() for p in
-             out.glob(f"R{R:g}_g{gamma:g}_*.json")))]
-    coarser = [g for g in grids if g[0] <= nz and g[1] <= steps]
+def _start(out: Path, records: list[dict[str, Any]], R: float, gamma: float, nz: int,
+           steps: int) -> np.ndarray | None:
+    """The state of the finest point of this R and drive whose state is in ``out``
+    and that is no finer than (``nz``, ``steps``) in either, on ``nz`` cells; None
+    for none."""
+    coarser = [(r["nz"], r["steps"]) for r in records
+               if (r["R"], r["gamma"]) == (R, gamma) and r["nz"] <= nz and r["steps"] <= steps
+               and (out / f"{point_name(R, gamma, r['nz'], r['steps'])}.state.npy").exists()]
     if not coarser:
         return None
     cells, its_steps = max(coarser)
@@ -113,19 +125,35 @@ def _start(out: Path, R: float, gamma: float, nz: int, steps: int) -> np.ndarray
     return y if cells == nz else regrid(y, nz)
 
 
-def run_point(out: Path, R: float, gamma: float, nz: int, steps: int, modes: tuple[int, ...],
-              factor_memory: float) -> dict[str, Any]:
-    """One point, run and written, or read if it is there."""
-    path = out / f"{point_name(R, gamma, nz, steps)}.json"
-    if path.exists():
-        record: dict[str, Any] = json.loads(path.read_text())
-        if [m["m"] for m in record["modes"]] == list(modes):
-            return record
-    params, grid = BedParameters(gamma=gamma, R=R), Grid(nz, steps)
+def read_records(path: Path) -> list[dict[str, Any]]:
+    records: list[dict[str, Any]] = json.loads(path.read_text()) if path.exists() else []
+    return records
+
+
+def save_record(path: Path, record: dict[str, Any]) -> None:
+    """Put ``record`` into the file, in place of one of the same grid; under a lock,
+    since two runs (one a core) share the file."""
+    grid = (record["R"], record["gamma"], record["nz"], record["steps"])
+    with open(path.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        records = [r for r in read_records(path)
+                   if (r["R"], r["gamma"], r["nz"], r["steps"]) != grid] + [record]
+        records.sort(key=lambda r: (r["R"], r["gamma"], r["nz"], r["steps"]))
+        path.write_text(json.dumps(records, indent=1, ensure_ascii=False) + "\n")
+
+
+def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, nz: int,
+              steps: int, modes: tuple[int, ...], factor_memory: float) -> dict[str, Any]:
+    """One point's record: the one in ``records`` if it has these modes, else run."""
+    grid = (R, gamma, nz, steps)
+    done = next((r for r in records if (r["R"], r["gamma"], r["nz"], r["steps"]) == grid), None)
+    if done is not None and [m["m"] for m in done["modes"]] == list(modes):
+        return done
     started = time.perf_counter()
-    start = _start(out, R, gamma, nz, steps)
+    start = _start(out, records, R, gamma, nz, steps)
+    params = BedParameters(gamma=gamma, R=R)
     try:
-        base = settled_state(params, grid, start=start)
+        base = settled_state(params, Grid(nz, steps), start=start)
     except StageFailed:
         if start is None:
             raise
@@ -134,11 +162,11 @@ def run_point(out: Path, R: float, gamma: float, nz: int, steps: int, modes: tup
         print(f"{point_name(R, gamma, nz, steps)}: the interpolated start failed; "
               "starting from the hydrostatic bed", flush=True)
         start = None
-        base = settled_state(params, grid)
-    record = {"R": R, "gamma": gamma, "nz": nz, "steps": steps,
-              "state_s": time.perf_counter() - started, "periods": base.periods_marched,
-              "interpolated_start": start is not None,
-              "summary": base.summary(), "modes": []}
+        base = settled_state(params, Grid(nz, steps))
+    record: dict[str, Any] = {
+        "R": R, "gamma": gamma, "nz": nz, "steps": steps,
+        "state_s": time.perf_counter() - started, "periods": base.periods_marched,
+        "interpolated_start": start is not None, "summary": base.summary(), "modes": []}
     np.save(out / f"{point_name(R, gamma, nz, steps)}.state.npy", base.states[0])
     for m in modes:
         started = time.perf_counter()
@@ -148,8 +176,8 @@ def run_point(out: Path, R: float, gamma: float, nz: int, steps: int, modes: tup
             "multipliers": [[mode.multiplier.real, mode.multiplier.imag] for mode in result.modes],
             "exponents": [mode.exponent for mode in result.modes],
             "kinds": [mode.kind for mode in result.modes]})
+    record["modes_s"] = sum(m["s"] for m in record["modes"])
     record["maxrss_GB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
-    path.write_text(json.dumps(record, indent=1))
     return record
 
 
@@ -338,7 +366,7 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
         others = ", ".join(f"m = {m['m']}: {m['exponents'][0]:+.6f}" for m in r["modes"][1:])
         rows.append(f"| {r['R']:g} | {r['gamma']:g} | {r['nz']} × {r['steps']} | {_m1(r):+.6f} | "
                     f"{others} | {r['state_s']:.0f} ({r['periods']}) | "
-                    f"{sum(m['s'] for m in r['modes']):.0f} | {r['maxrss_GB']:.1f} |")
+                    f"{r['modes_s']:.0f} | {r['maxrss_GB']:.1f} |")
     orders = ["| R | Γ | refined | grids | increments, observed order | its limit |",
               "| --- | --- | --- | --- | --- | --- |", *refinements(records)]
     limits = cells_limits(records)
@@ -390,7 +418,10 @@ def _point(text: str) -> tuple[float, float, int, int, tuple[int, ...]]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="runs/weak", help="folder of the points (default runs/weak)")
+    parser.add_argument("--out", default="runs/weak",
+                        help="folder of the states and the report (default runs/weak)")
+    parser.add_argument("--records", type=Path, default=RECORDS,
+                        help="the points' records (default docs/data/weak_dissipation.json)")
     parser.add_argument("--point", type=_point, action="append",
                         help="R,GAMMA,NZ,STEPS[,MODES...] (default: the series above)")
     parser.add_argument("--factor-gb", type=float, default=6.0,
@@ -398,12 +429,14 @@ def main() -> None:
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    records = []
     for R, gamma, nz, steps, modes in args.point or DEFAULT_POINTS:
-        records.append(run_point(out, R, gamma, nz, steps, modes, args.factor_gb * 1e9))
-        print(f"R = {R:g}, Gamma = {gamma:g}, {nz} x {steps}: m = 1 {_m1(records[-1]):+.6f}",
+        # Read again for each point: a run on the other core may have added a start
+        record = run_point(out, read_records(args.records), R, gamma, nz, steps, modes,
+                           args.factor_gb * 1e9)
+        save_record(args.records, record)
+        print(f"R = {R:g}, Gamma = {gamma:g}, {nz} x {steps}: m = 1 {_m1(record):+.6f}",
               flush=True)
-    write_report(out, records)
+    write_report(out, read_records(args.records))
     print(f"wrote {out / 'weak.md'} and {out / 'weak.png'}")
 
 

@@ -102,3 +102,20 @@ def test_no_crossing_is_claimed_where_no_r_grows() -> None:
     (line,) = weak.neutral_curve(weak.cells_limits(records))
     assert "no crossing decided" in line
     assert not math.isnan(float(line.strip("|").split("|")[-1]))
+
+
+def test_a_saved_record_replaces_its_grid_and_keeps_the_others(tmp_path: Path) -> None:
+    path = tmp_path / "records.json"
+    for nz, exponent in [(6336, 1e-4), (3168, 2e-4), (6336, 3e-4)]:
+        weak.save_record(path, point(320.0, nz, 6304, exponent))
+    records = weak.read_records(path)
+    assert [(r["nz"], weak._m1(r)) for r in records] == [(3168, 2e-4), (6336, 3e-4)]
+
+
+def test_the_kept_records_hold_every_default_point() -> None:
+    # The docs' tables are weak.md written from these records
+    records = weak.read_records(weak.RECORDS)
+    grids = {(r["R"], r["gamma"], r["nz"], r["steps"]): [m["m"] for m in r["modes"]]
+             for r in records}
+    assert {(R, gamma, nz, steps): list(modes) for R, gamma, nz, steps, modes
+            in weak.DEFAULT_POINTS} == grids
