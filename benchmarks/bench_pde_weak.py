@@ -8,6 +8,7 @@ like R^2 and its linear map keeps 536 bytes a cell-step up to a budget
 (pyanalysis.pde.params.map_memory).
 
 Run:  .venv/bin/python benchmarks/bench_pde_weak.py [--quick] [--fineness F]
+      .venv/bin/python benchmarks/bench_pde_weak.py --band
 
 1. Side by side, at R = 20 on a quarter of the resolving grid: the periodic
    state with every period's stage iterations guided by the period before
@@ -23,6 +24,13 @@ Run:  .venv/bin/python benchmarks/bench_pde_weak.py [--quick] [--fineness F]
    ``--fineness`` (default 0.25) of the resolving grid: cells, steps, periods
    marched, seconds for the state and for the exponent, the exponent.
 Takes about 6 minutes (2 with --quick) on one core.
+
+--band, alone: side by side, the answer at R = 160 (Gamma = 1.2) with its
+error shown, the m = 1 exponent's limit band from 3168 and 6336 cells at 3152
+steps (the finer started from the coarser's state), with each state settled
+until a period changes it by 1e-9 of its size (the baseline, settled_state's
+default) and by 1e-5 (the product): the ratio of their times, and the two
+bands, which must agree far inside their width.  About 25 minutes of one core.
 """
 
 from __future__ import annotations
@@ -30,7 +38,10 @@ from __future__ import annotations
 import argparse
 import time
 
+from weak_dissipation import ASYMPTOTIC_ORDERS
+
 import pyanalysis.pde.base as pde_base
+from pyanalysis.analysis.convergence import limit_band
 from pyanalysis.pde.floquet import floquet_modes
 from pyanalysis.pde.params import FACTOR_BYTES_PER_CELL_STEP, BedParameters, Grid, map_memory
 from pyanalysis.pde.stability import settled_state, wavenumber
@@ -77,6 +88,28 @@ def kept_factors_side_by_side() -> None:
           f"exponents {exponents[0]:.10f} and {exponents[1]:.10f}")
 
 
+#: The settle tolerance the band is measured with: on 1584 x 1584 at R = 160 the
+#: exponent moved by 1.6e-9 between it and 1e-9 (docs/pde.md, "Weak dissipation")
+BAND_TOLERANCE = 1e-5
+
+
+def band_side_by_side() -> None:
+    params = BedParameters(gamma=1.2, R=160.0)
+    for label, tolerance in (("baseline", 1e-9), ("product", BAND_TOLERANCE)):
+        started, start, exponents, periods = time.perf_counter(), None, [], []
+        for nz in (3168, 6336):
+            base = settled_state(params, Grid(nz, 3152), tolerance=tolerance,
+                                 start=None if start is None else pde_base.regrid(start, nz))
+            exponents.append(floquet_modes(base, wavenumber(1, 10.0), count=2).leading.exponent)
+            start = base.states[0]
+            periods.append(base.periods_marched)
+        low, high = limit_band(*exponents, ASYMPTOTIC_ORDERS)
+        print(f"R = 160, 3168 and 6336 x 3152, settled to {tolerance:g} ({label}): "
+              f"{(time.perf_counter() - started) / 60:.1f} min, periods {periods}, exponents "
+              f"{exponents[0]:+.9f} {exponents[1]:+.9f}, band {low:+.9f} to {high:+.9f}",
+              flush=True)
+
+
 def against_R(values: list[float], fineness: float) -> None:
     print(f"R      cells  steps  periods  state s  exponent s  memory GB  exponent "
           f"(fineness {fineness:g})")
@@ -94,7 +127,12 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="R = 10, 20, 40 only")
     parser.add_argument("--fineness", type=float, default=0.25,
                         help="of the resolving grid (default 0.25)")
+    parser.add_argument("--band", action="store_true",
+                        help="only the R = 160 band at two tolerances (about 25 minutes)")
     args = parser.parse_args()
+    if args.band:
+        band_side_by_side()
+        return
     side_by_side()
     kept_factors_side_by_side()
     against_R([10.0, 20.0, 40.0] if args.quick else [10.0, 20.0, 40.0, 80.0], args.fineness)

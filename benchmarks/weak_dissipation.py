@@ -20,10 +20,12 @@ mode's leading multipliers, matvecs and seconds, the peak memory) goes into
 ``--records``, which the repository keeps, as soon as the point is done; its
 state at t = 0 goes to ``--out`` as ``R<R>_g<GAMMA>_<NZ>x<STEPS>.state.npy``,
 which it does not (a state is megabytes).  A point already recorded is read,
-not rerun, and a point starts from the state of the finest point of its R and
-drive in ``--out`` that is no finer in cells or steps (interpolated in z where
-the cells differ; from the hydrostatic bed where there is none, or where that
-start fails its first steps), which changes the periods marched, not the state.
+not rerun; one recorded without some of the modes asked gets them, on its
+state settled again (a period, where its state was saved); and a point starts
+from the state of the finest point of its R and drive in ``--out`` that is no
+finer in cells or steps (interpolated in z where the cells differ; from the
+hydrostatic bed where there is none, or where that start fails its first
+steps), which changes the periods marched, not the state.
 The records marked ``recovered`` were run on 2026-12-21 to 24 on a machine whose
 run folder was lost with it: they hold the digits docs/pde.md printed (no
 multipliers, matvecs or summary; a kind only where the docs gave it).
@@ -76,7 +78,7 @@ DEFAULT_POINTS = [
     (160.0, 2.0, 6336, 6304, (1,)),
     (200.0, 1.2, 3168, 3152, (1,)), (200.0, 1.2, 3168, 6304, (1,)),
     (200.0, 1.2, 6336, 3152, (1,)), (200.0, 1.2, 6336, 6304, (1,)),
-    (240.0, 1.2, 3168, 6304, (1,)), (240.0, 1.2, 6336, 3152, (1,)), (240.0, 1.2, 6336, 6304, (1,)),
+    (240.0, 1.2, 3168, 6304, (1, 2)), (240.0, 1.2, 6336, 3152, (1,)), (240.0, 1.2, 6336, 6304, (1,)),
     (240.0, 1.6, 3168, 6304, (1,)), (240.0, 1.6, 3168, 12608, (1,)),
     (240.0, 1.6, 6336, 6304, (1,)),
     (280.0, 1.6, 3168, 6304, (1,)), (280.0, 1.6, 6336, 6304, (1,)),
@@ -144,10 +146,12 @@ def save_record(path: Path, record: dict[str, Any]) -> None:
 
 def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, nz: int,
               steps: int, modes: tuple[int, ...], factor_memory: float) -> dict[str, Any]:
-    """One point's record: the one in ``records`` if it has these modes, else run."""
+    """One point's record: the one in ``records``, with the modes it lacks added
+    (on its state settled again from ``out``, a period where it was saved), or run."""
     grid = (R, gamma, nz, steps)
     done = next((r for r in records if (r["R"], r["gamma"], r["nz"], r["steps"]) == grid), None)
-    if done is not None and [m["m"] for m in done["modes"]] == list(modes):
+    missing = [m for m in modes if done is None or m not in {d["m"] for d in done["modes"]}]
+    if done is not None and not missing:
         return done
     started = time.perf_counter()
     start = _start(out, records, R, gamma, nz, steps)
@@ -163,21 +167,24 @@ def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, 
               "starting from the hydrostatic bed", flush=True)
         start = None
         base = settled_state(params, Grid(nz, steps))
-    record: dict[str, Any] = {
+    record: dict[str, Any] = done or {
         "R": R, "gamma": gamma, "nz": nz, "steps": steps,
         "state_s": time.perf_counter() - started, "periods": base.periods_marched,
         "interpolated_start": start is not None, "summary": base.summary(), "modes": []}
     np.save(out / f"{point_name(R, gamma, nz, steps)}.state.npy", base.states[0])
-    for m in modes:
+    for m in missing:
         started = time.perf_counter()
         result = floquet_modes(base, wavenumber(m, WIDTH), count=2, factor_memory=factor_memory)
+        seconds = time.perf_counter() - started
         record["modes"].append({
-            "m": m, "s": time.perf_counter() - started, "matvecs": result.matvecs,
+            "m": m, "s": seconds, "matvecs": result.matvecs,
             "multipliers": [[mode.multiplier.real, mode.multiplier.imag] for mode in result.modes],
             "exponents": [mode.exponent for mode in result.modes],
             "kinds": [mode.kind for mode in result.modes]})
-    record["modes_s"] = sum(m["s"] for m in record["modes"])
-    record["maxrss_GB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
+        record["modes_s"] = record.get("modes_s", 0.0) + seconds
+    record["modes"].sort(key=lambda d: d["m"])
+    record["maxrss_GB"] = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6,
+                              record.get("maxrss_GB", 0.0))
     return record
 
 

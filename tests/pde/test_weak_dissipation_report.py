@@ -119,3 +119,14 @@ def test_the_kept_records_hold_every_default_point() -> None:
              for r in records}
     assert {(R, gamma, nz, steps): list(modes) for R, gamma, nz, steps, modes
             in weak.DEFAULT_POINTS} == grids
+
+
+def test_a_recorded_point_gets_the_modes_it_lacks_and_keeps_the_rest(tmp_path: Path) -> None:
+    # A coarse grid of a dissipative bed: seconds, and the record's bookkeeping is the test
+    first = weak.run_point(tmp_path, [], 5.0, 1.2, 48, 48, (1,), 1e9)
+    kept = dict(first["modes"][0])
+    second = weak.run_point(tmp_path, [first], 5.0, 1.2, 48, 48, (1, 2), 1e9)
+    assert [m["m"] for m in second["modes"]] == [1, 2]
+    assert second["modes"][0] == kept
+    assert second["modes_s"] == pytest.approx(kept["s"] + second["modes"][1]["s"])
+    assert weak.run_point(tmp_path, [second], 5.0, 1.2, 48, 48, (2,), 1e9) is second
