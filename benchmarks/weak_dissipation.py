@@ -13,7 +13,7 @@ cells at one step, and a halving of the step, for the limit bands that place R_c
 
 Run:  .venv/bin/python benchmarks/weak_dissipation.py [--out runs/weak]
           [--records docs/data/weak_dissipation.json]
-          [--point R,GAMMA,NZ,STEPS[,MODES]] ... [--factor-gb 6]
+          [--point R,GAMMA,NZ,STEPS[,MODES]] ... [--factor-gb 6] [--tolerance 1e-9]
 
 Each point's record (the base state's summary, its periods and seconds, each
 mode's leading multipliers, matvecs and seconds, the peak memory) goes into
@@ -26,9 +26,11 @@ from the state of the finest point of its R and drive in ``--out`` that is no
 finer in cells or steps (interpolated in z where the cells differ; from the
 hydrostatic bed where there is none, or where that start fails its first
 steps), which changes the periods marched, not the state.
-The records marked ``recovered`` were run on 2026-12-21 to 24 on a machine whose
-run folder was lost with it: they hold the digits docs/pde.md printed (no
-multipliers, matvecs or summary; a kind only where the docs gave it).
+Each record keeps the tolerance its state was settled to (``--tolerance``; the
+table gives it where it is not the default).  The records marked ``recovered``
+were run on 2026-12-21 to 24 on a machine whose run folder was lost with it:
+they hold the digits docs/pde.md printed (no multipliers, matvecs or summary; a
+kind only where the docs gave it).
 Then ``weak.md`` tabulates every point recorded; for each three grids that
 differ in one direction only, the observed order and, where it is within 0.25
 of the scheme's 2, the Richardson estimate of that direction's limit; for each R
@@ -60,7 +62,7 @@ from scipy.optimize import brentq
 
 from pyanalysis.analysis.convergence import limit_band, richardson
 from pyanalysis.errors import StageFailed
-from pyanalysis.pde.base import regrid
+from pyanalysis.pde.base import SETTLED, regrid
 from pyanalysis.pde.floquet import floquet_modes
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.stability import settled_state, wavenumber
@@ -145,7 +147,8 @@ def save_record(path: Path, record: dict[str, Any]) -> None:
 
 
 def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, nz: int,
-              steps: int, modes: tuple[int, ...], factor_memory: float) -> dict[str, Any]:
+              steps: int, modes: tuple[int, ...], factor_memory: float,
+              tolerance: float = SETTLED) -> dict[str, Any]:
     """One point's record: the one in ``records``, with the modes it lacks added
     (on its state settled again from ``out``, a period where it was saved), or run."""
     grid = (R, gamma, nz, steps)
@@ -157,7 +160,7 @@ def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, 
     start = _start(out, records, R, gamma, nz, steps)
     params = BedParameters(gamma=gamma, R=R)
     try:
-        base = settled_state(params, Grid(nz, steps), start=start)
+        base = settled_state(params, Grid(nz, steps), start=start, tolerance=tolerance)
     except StageFailed:
         if start is None:
             raise
@@ -166,11 +169,12 @@ def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, 
         print(f"{point_name(R, gamma, nz, steps)}: the interpolated start failed; "
               "starting from the hydrostatic bed", flush=True)
         start = None
-        base = settled_state(params, Grid(nz, steps))
+        base = settled_state(params, Grid(nz, steps), tolerance=tolerance)
     record: dict[str, Any] = done or {
         "R": R, "gamma": gamma, "nz": nz, "steps": steps,
         "state_s": time.perf_counter() - started, "periods": base.periods_marched,
-        "interpolated_start": start is not None, "summary": base.summary(), "modes": []}
+        "tolerance": tolerance, "interpolated_start": start is not None,
+        "summary": base.summary(), "modes": []}
     np.save(out / f"{point_name(R, gamma, nz, steps)}.state.npy", base.states[0])
     for m in missing:
         started = time.perf_counter()
@@ -357,6 +361,12 @@ def neutral_curve(limits: list[CellsLimit]) -> list[str]:
     return lines
 
 
+def _looser(record: dict[str, Any]) -> str:
+    """The state's tolerance, where it was not the default."""
+    tolerance = record.get("tolerance", SETTLED)  # the default, before it was recorded
+    return "" if tolerance == SETTLED else f", to {tolerance:g}"
+
+
 def _octave(steps: int) -> int:
     """The power of two nearest ``steps``: 3152 and 3168 steps plot on one line."""
     return round(math.log2(steps))
@@ -372,7 +382,7 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     for r in sorted(records, key=lambda r: (r["R"], r["gamma"], r["nz"], r["steps"])):
         others = ", ".join(f"m = {m['m']}: {m['exponents'][0]:+.6f}" for m in r["modes"][1:])
         rows.append(f"| {r['R']:g} | {r['gamma']:g} | {r['nz']} × {r['steps']} | {_m1(r):+.6f} | "
-                    f"{others} | {r['state_s']:.0f} ({r['periods']}) | "
+                    f"{others} | {r['state_s']:.0f} ({r['periods']}{_looser(r)}) | "
                     f"{r['modes_s']:.0f} | {r['maxrss_GB']:.1f} |")
     orders = ["| R | Γ | refined | grids | increments, observed order | its limit |",
               "| --- | --- | --- | --- | --- | --- |", *refinements(records)]
@@ -433,13 +443,15 @@ def main() -> None:
                         help="R,GAMMA,NZ,STEPS[,MODES...] (default: the series above)")
     parser.add_argument("--factor-gb", type=float, default=6.0,
                         help="stage factors each map keeps, GB (default 6)")
+    parser.add_argument("--tolerance", type=float, default=SETTLED,
+                        help=f"the state's settle tolerance (default {SETTLED:g})")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for R, gamma, nz, steps, modes in args.point or DEFAULT_POINTS:
         # Read again for each point: a run on the other core may have added a start
         record = run_point(out, read_records(args.records), R, gamma, nz, steps, modes,
-                           args.factor_gb * 1e9)
+                           args.factor_gb * 1e9, args.tolerance)
         save_record(args.records, record)
         print(f"R = {R:g}, Gamma = {gamma:g}, {nz} x {steps}: m = 1 {_m1(record):+.6f}",
               flush=True)

@@ -34,6 +34,10 @@ Array = NDArray[np.float64]
 #: cheaper: at the paper's scene they cost 75 s, 40 periods' worth, where
 #: marching settles in 14 periods; at T = 30 marching takes over 400.
 NEWTON_AFTER = 30
+#: The periodic state's default tolerance: the change a period, over the
+#: state's size, at which it counts as settled.  The exponents barely depend on
+#: it: on 1584 x 1584 at R = 160, 1e-4 moves m = 1 by 1.2e-8 from 1e-9.
+SETTLED = 1e-9
 #: Change a period below which a period guides the next one's stage
 #: iterations (:func:`~pyanalysis.pde.scheme.march`).
 GUIDED = 1e-2
@@ -179,7 +183,7 @@ class BaseState:
 
 def periodic_state(params: BedParameters, grid: Grid | None = None, *,
                    start: Array | None = None,
-                   tolerance: float = 1e-9, max_periods: int = 400,
+                   tolerance: float = SETTLED, max_periods: int = 400,
                    newton: Callable[[Array, BaseState], Array] | None = None,
                    progress: Callable[[int, float], None] | None = None) -> BaseState:
     """March from the hydrostatic bed until the state repeats every period or every two.

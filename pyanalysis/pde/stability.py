@@ -29,7 +29,7 @@ from pyanalysis.errors import (
     check_integer,
     check_positive,
 )
-from pyanalysis.pde.base import BaseState, periodic_state
+from pyanalysis.pde.base import SETTLED, BaseState, periodic_state
 from pyanalysis.pde.floquet import FloquetMode, floquet_modes, newton_step
 from pyanalysis.pde.params import MAX_GRID, BedParameters, Grid
 
@@ -64,7 +64,7 @@ def wavenumber(m: int, L: float, sides: Sides = "slip") -> float:
 
 
 def settled_state(params: BedParameters, grid: Grid, start: NDArray[np.float64] | None = None,
-                  tolerance: float = 1e-9, max_periods: int = 400) -> BaseState:
+                  tolerance: float = SETTLED, max_periods: int = 400) -> BaseState:
     """The periodic state, marched, and finished by Newton steps on the period
     map where marching settles slowly: a hot bed (T = 30) would not reach
     1e-9 in 400 periods of marching alone; with Newton it does in 119."""
@@ -127,7 +127,7 @@ class PdeStability:
 
 def pde_stability(params: BedParameters, modes: Sequence[int], L: float = 10.0,
                   sides: Sides = "slip", grid: Grid | None = None, count: int = 3,
-                  base: BaseState | None = None, tolerance: float = 1e-9) -> PdeStability:
+                  base: BaseState | None = None, tolerance: float = SETTLED) -> PdeStability:
     """Leading Floquet multipliers of the modes ``modes`` about the periodic state.
 
     Parameters

@@ -130,3 +130,8 @@ def test_a_recorded_point_gets_the_modes_it_lacks_and_keeps_the_rest(tmp_path: P
     assert second["modes"][0] == kept
     assert second["modes_s"] == pytest.approx(kept["s"] + second["modes"][1]["s"])
     assert weak.run_point(tmp_path, [second], 5.0, 1.2, 48, 48, (2,), 1e9) is second
+
+
+def test_the_table_names_a_state_tolerance_only_where_it_is_not_the_default() -> None:
+    assert weak._looser({"tolerance": 1e-5}) == ", to 1e-05"
+    assert weak._looser({"tolerance": weak.SETTLED}) == weak._looser({}) == ""
