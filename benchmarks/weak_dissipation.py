@@ -34,7 +34,8 @@ kind only where the docs gave it).
 Then ``weak.md`` tabulates every point recorded; for each three grids that
 differ in one direction only, the observed order and, where it is within 0.25
 of the scheme's 2, the Richardson estimate of that direction's limit; for each R
-and drive, the limit of its two finest grids in the cells over those orders,
+and drive, the limit of its two finest grids in the cells over those orders
+(m = 1's, and any other mode's that a pair of grids ran),
 widened by the step's bound where a halving of the step was measured; and for
 each drive, R_c between the largest R that decays and the smallest that grows,
 beside the paper's two theories' R_c.  ``weak.png`` plots m = 1 against the
@@ -153,7 +154,7 @@ def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, 
     (on its state settled again from ``out``, a period where it was saved), or run."""
     grid = (R, gamma, nz, steps)
     done = next((r for r in records if (r["R"], r["gamma"], r["nz"], r["steps"]) == grid), None)
-    missing = [m for m in modes if done is None or m not in {d["m"] for d in done["modes"]}]
+    missing = [m for m in modes if done is None or not _ran(done, m)]
     if done is not None and not missing:
         return done
     started = time.perf_counter()
@@ -192,8 +193,21 @@ def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, 
     return record
 
 
+def _ran(record: dict[str, Any], m: int) -> bool:
+    return any(d["m"] == m for d in record["modes"])
+
+
+def _mode(record: dict[str, Any], m: int) -> dict[str, Any]:
+    mode: dict[str, Any] = next(d for d in record["modes"] if d["m"] == m)
+    return mode
+
+
+def _exponent(record: dict[str, Any], m: int) -> float:
+    return float(_mode(record, m)["exponents"][0])
+
+
 def _m1(record: dict[str, Any]) -> float:
-    return float(next(m for m in record["modes"] if m["m"] == 1)["exponents"][0])
+    return _exponent(record, 1)
 
 
 def _near(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
@@ -234,7 +248,7 @@ def refinements(records: list[dict[str, Any]]) -> list[str]:
 
 @dataclass(frozen=True)
 class CellsLimit:
-    """The m = 1 exponent's limit at one R and drive, as a band.
+    """The exponent of mode ``m``'s limit at one R and drive, as a band.
 
     ``low``/``high`` bound the limit in the cells from the two finest grids that
     double them at one step (orders within ASYMPTOTIC of the scheme's: every
@@ -249,6 +263,7 @@ class CellsLimit:
     high: float
     step_checked: bool
     kind: str
+    m: int = 1
 
     @property
     def mid(self) -> float:
@@ -264,7 +279,7 @@ class CellsLimit:
 
 
 def _step_shift(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
-                steps: int) -> float | None:
+                steps: int, m: int = 1) -> float | None:
     """The most the step beyond ``steps`` can move the exponent, from the halvings
     measured about ``steps`` on the finest cells up to ``nz`` (the effect shrinks
     as the cells refine: 4–6 times a doubling); None where none was measured.
@@ -284,7 +299,7 @@ def _step_shift(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
             if finer is None:
                 break
             run.append(finer)
-        halvings = np.diff([_m1(p) for p in run])
+        halvings = np.diff([_exponent(p, m) for p in run])
         if not halvings.size:
             continue
         shrink = STEP_SHRINK
@@ -297,9 +312,10 @@ def _step_shift(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
     return None
 
 
-def cells_limits(records: list[dict[str, Any]]) -> list[CellsLimit]:
-    """Per R and drive, the limit from its finest pair of grids that double the
-    cells at one step (the most cells, then the most steps)."""
+def cells_limits(records: list[dict[str, Any]], m: int = 1) -> list[CellsLimit]:
+    """Per R and drive, mode ``m``'s limit from its finest pair of grids that ran
+    it and double the cells at one step (the most cells, then the most steps)."""
+    records = [r for r in records if _ran(r, m)]
     limits = []
     for R, gamma in sorted({(r["R"], r["gamma"]) for r in records}):
         pairs = []
@@ -310,14 +326,14 @@ def cells_limits(records: list[dict[str, Any]]) -> list[CellsLimit]:
         if not pairs:
             continue
         coarse, fine = max(pairs, key=lambda p: (p[1]["nz"], p[1]["steps"]))
-        low, high = limit_band(_m1(coarse), _m1(fine), ASYMPTOTIC_ORDERS)
-        shift = _step_shift(records, R, gamma, fine["nz"], fine["steps"])
+        low, high = limit_band(_exponent(coarse, m), _exponent(fine, m), ASYMPTOTIC_ORDERS)
+        shift = _step_shift(records, R, gamma, fine["nz"], fine["steps"], m)
         if shift is not None:
             low, high = low + min(shift, 0.0), high + max(shift, 0.0)
-        kind = next(m for m in fine["modes"] if m["m"] == 1)["kinds"][0]
+        kind = _mode(fine, m)["kinds"][0]
         limits.append(CellsLimit(R, gamma, ((coarse["nz"], coarse["steps"]),
                                             (fine["nz"], fine["steps"])),
-                                 low, high, shift is not None, kind))
+                                 low, high, shift is not None, kind, m))
     return limits
 
 
@@ -387,10 +403,11 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     orders = ["| R | Γ | refined | grids | increments, observed order | its limit |",
               "| --- | --- | --- | --- | --- | --- |", *refinements(records)]
     limits = cells_limits(records)
-    bands = ["| R | Γ | grids | limit (cells, step) | sign | leading multiplier |",
-             "| --- | --- | --- | --- | --- | --- |"]
-    for c in limits:
-        bands.append(f"| {c.R:g} | {c.gamma:g} | "
+    others = sorted({d["m"] for r in records for d in r["modes"]} - {1})
+    bands = ["| R | Γ | m | grids | limit (cells, step) | sign | leading multiplier |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for c in limits + [c for m in others for c in cells_limits(records, m)]:
+        bands.append(f"| {c.R:g} | {c.gamma:g} | {c.m} | "
                      f"{' → '.join(f'{nz}×{steps}' for nz, steps in c.grids)} | "
                      f"{c.low:+.6f} to {c.high:+.6f} | {c.sign} | {c.kind} |")
     curve = ["| Γ | R_c bracket | R_c (range) | at onset | averaged R_c | eq. 9 R_c |",

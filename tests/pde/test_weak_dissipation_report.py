@@ -135,3 +135,14 @@ def test_a_recorded_point_gets_the_modes_it_lacks_and_keeps_the_rest(tmp_path: P
 def test_the_table_names_a_state_tolerance_only_where_it_is_not_the_default() -> None:
     assert weak._looser({"tolerance": 1e-5}) == ", to 1e-05"
     assert weak._looser({"tolerance": weak.SETTLED}) == weak._looser({}) == ""
+
+
+def test_a_second_mode_gets_its_own_band_from_the_pairs_that_ran_it() -> None:
+    records = series(240.0, 4e-4)
+    for r, value in zip(records[:2], (-1e-3, -3e-3)):
+        r["modes"].append({"m": 2, "exponents": [value], "kinds": ["real positive"]})
+    (limit,) = weak.cells_limits(records, m=2)
+    assert limit.m == 2 and limit.grids == ((3168, 6304), (6336, 6304))
+    assert (limit.low, limit.high) == weak.limit_band(-1e-3, -3e-3, weak.ASYMPTOTIC_ORDERS)
+    # the step was halved for m = 1 only
+    assert limit.sign == "decays in the cells, step unchecked"
