@@ -95,7 +95,7 @@ BAND_TOLERANCE = 1e-5
 
 def band_side_by_side() -> None:
     params = BedParameters(gamma=1.2, R=160.0)
-    for label, tolerance in (("baseline", 1e-9), ("product", BAND_TOLERANCE)):
+    for label, tolerance in (("baseline", pde_base.SETTLED), ("product", BAND_TOLERANCE)):
         started, start, exponents, periods = time.perf_counter(), None, [], []
         for nz in (3168, 6336):
             base = settled_state(params, Grid(nz, 3152), tolerance=tolerance,

@@ -130,6 +130,11 @@ def _start(out: Path, records: list[dict[str, Any]], R: float, gamma: float, nz:
     return y if cells == nz else regrid(y, nz)
 
 
+def _grid(record: dict[str, Any]) -> tuple[float, float, int, int]:
+    """What names a point: its R, drive, cells and steps."""
+    return record["R"], record["gamma"], record["nz"], record["steps"]
+
+
 def read_records(path: Path) -> list[dict[str, Any]]:
     records: list[dict[str, Any]] = json.loads(path.read_text()) if path.exists() else []
     return records
@@ -138,12 +143,10 @@ def read_records(path: Path) -> list[dict[str, Any]]:
 def save_record(path: Path, record: dict[str, Any]) -> None:
     """Put ``record`` into the file, in place of one of the same grid; under a lock,
     since two runs (one a core) share the file."""
-    grid = (record["R"], record["gamma"], record["nz"], record["steps"])
     with open(path.with_suffix(".lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        records = [r for r in read_records(path)
-                   if (r["R"], r["gamma"], r["nz"], r["steps"]) != grid] + [record]
-        records.sort(key=lambda r: (r["R"], r["gamma"], r["nz"], r["steps"]))
+        records = [r for r in read_records(path) if _grid(r) != _grid(record)] + [record]
+        records.sort(key=_grid)
         path.write_text(json.dumps(records, indent=1, ensure_ascii=False) + "\n")
 
 
@@ -152,8 +155,7 @@ def run_point(out: Path, records: list[dict[str, Any]], R: float, gamma: float, 
               tolerance: float = SETTLED) -> dict[str, Any]:
     """One point's record: the one in ``records``, with the modes it lacks added
     (on its state settled again from ``out``, a period where it was saved), or run."""
-    grid = (R, gamma, nz, steps)
-    done = next((r for r in records if (r["R"], r["gamma"], r["nz"], r["steps"]) == grid), None)
+    done = next((r for r in records if _grid(r) == (R, gamma, nz, steps)), None)
     missing = [m for m in modes if done is None or not _ran(done, m)]
     if done is not None and not missing:
         return done
@@ -223,7 +225,7 @@ def refinements(records: list[dict[str, Any]]) -> list[str]:
     fixed (to 1%): the observed order and, where it is within ASYMPTOTIC of the
     scheme's, the Richardson limit of that direction."""
     lines = []
-    for r in sorted(records, key=lambda r: (r["R"], r["gamma"], r["nz"], r["steps"])):
+    for r in sorted(records, key=_grid):
         for name in ("cells", "steps"):
             grids = [(r["nz"] * 2**j, r["steps"]) if name == "cells" else
                      (r["nz"], r["steps"] * 2**j) for j in range(3)]
@@ -395,7 +397,7 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
 
     rows = ["| R | Γ | cells × steps | m = 1 | other modes | state s (periods) | "
             "modes s | peak GB |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in sorted(records, key=lambda r: (r["R"], r["gamma"], r["nz"], r["steps"])):
+    for r in sorted(records, key=_grid):
         others = ", ".join(f"m = {m['m']}: {m['exponents'][0]:+.6f}" for m in r["modes"][1:])
         rows.append(f"| {r['R']:g} | {r['gamma']:g} | {r['nz']} × {r['steps']} | {_m1(r):+.6f} | "
                     f"{others} | {r['state_s']:.0f} ({r['periods']}{_looser(r)}) | "
@@ -403,10 +405,10 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
     orders = ["| R | Γ | refined | grids | increments, observed order | its limit |",
               "| --- | --- | --- | --- | --- | --- |", *refinements(records)]
     limits = cells_limits(records)
-    others = sorted({d["m"] for r in records for d in r["modes"]} - {1})
+    higher_modes = sorted({d["m"] for r in records for d in r["modes"]} - {1})
     bands = ["| R | Γ | m | grids | limit (cells, step) | sign | leading multiplier |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
-    for c in limits + [c for m in others for c in cells_limits(records, m)]:
+    for c in limits + [c for m in higher_modes for c in cells_limits(records, m)]:
         bands.append(f"| {c.R:g} | {c.gamma:g} | {c.m} | "
                      f"{' → '.join(f'{nz}×{steps}' for nz, steps in c.grids)} | "
                      f"{c.low:+.6f} to {c.high:+.6f} | {c.sign} | {c.kind} |")
