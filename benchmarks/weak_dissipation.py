@@ -8,8 +8,8 @@ is 12656 x 12576; the default series goes to 12672 cells at 3152 steps and to
 6336 steps at 1584 cells, each direction refined alone, so that an observed
 order can be read from three grids that differ in one of them; at R = 320
 (resolving grid 25312 x 25152) it goes to 12672 cells at 6304 steps.  Between
-them (R = 200-280) and at Gamma = 1.6 and 2.0 it runs pairs, 3168 and 6336
-cells at one step, and a halving of the step, for the limit bands that place R_c.
+them (R = 200-280) and at Gamma = 1.1, 1.6 and 2.0 it runs pairs, 3168 and
+6336 cells at one step, and a halving of the step, for the limit bands that place R_c.
 
 Run:  .venv/bin/python benchmarks/weak_dissipation.py [--out runs/weak]
           [--records docs/data/weak_dissipation.json]
@@ -41,9 +41,10 @@ each drive, R_c between the largest R that decays and the smallest that grows,
 beside the paper's two theories' R_c.  ``weak.png`` plots m = 1 against the
 cells, and the limits against R.
 
-The default series takes about 8 hours of one core of the 2-core machine
-(docs/pde.md, "Weak dissipation", gives each point's time); it runs one point
-at a time, so two runs with disjoint ``--point`` lists use both cores.
+The default series took 12 hours of one core, on two machines, the later 1.9-2.7
+times slower (the records' seconds; docs/pde.md, "Weak dissipation", gives each
+point's); it runs one point at a time, so two runs with disjoint ``--point``
+lists use both cores.
 """
 
 from __future__ import annotations
@@ -72,6 +73,7 @@ from pyanalysis.theory.stability import ModelParameters
 
 #: R, Gamma, cells, steps a period, modes
 DEFAULT_POINTS = [
+    (160.0, 1.1, 3168, 3152, (1, 2)), (160.0, 1.1, 3168, 6304, (1,)), (160.0, 1.1, 6336, 3152, (1,)),
     (160.0, 1.2, 1584, 1584, (1,)), (160.0, 1.2, 1584, 3168, (1,)), (160.0, 1.2, 1584, 6336, (1,)),
     (160.0, 1.2, 3168, 3152, (1, 2, 3, 4)), (160.0, 1.2, 3168, 6304, (1,)),
     (160.0, 1.2, 6336, 3152, (1,)), (160.0, 1.2, 6336, 6304, (1,)),
@@ -81,15 +83,15 @@ DEFAULT_POINTS = [
     (160.0, 2.0, 6336, 6304, (1,)),
     (200.0, 1.2, 3168, 3152, (1,)), (200.0, 1.2, 3168, 6304, (1,)),
     (200.0, 1.2, 6336, 3152, (1,)), (200.0, 1.2, 6336, 6304, (1,)),
-    (240.0, 1.2, 3168, 6304, (1, 2)), (240.0, 1.2, 6336, 3152, (1,)), (240.0, 1.2, 6336, 6304, (1,)),
+    (240.0, 1.2, 3168, 6304, (1, 2)), (240.0, 1.2, 6336, 3152, (1,)), (240.0, 1.2, 6336, 6304, (1, 2)),
     (240.0, 1.6, 3168, 6304, (1,)), (240.0, 1.6, 3168, 12608, (1,)),
     (240.0, 1.6, 6336, 6304, (1,)),
     (280.0, 1.6, 3168, 6304, (1,)), (280.0, 1.6, 6336, 6304, (1,)),
-    (320.0, 1.2, 3168, 3152, (1, 2)), (320.0, 1.2, 3168, 6304, (1,)),
+    (320.0, 1.2, 3168, 3152, (1, 2, 3, 4)), (320.0, 1.2, 3168, 6304, (1,)),
     (320.0, 1.2, 6336, 3152, (1,)), (320.0, 1.2, 6336, 6304, (1,)),
     (320.0, 1.2, 12672, 6304, (1,)),
     (320.0, 1.6, 3168, 6304, (1,)), (320.0, 1.6, 3168, 12608, (1,)), (320.0, 1.6, 6336, 6304, (1,)),
-    (320.0, 2.0, 3168, 6304, (1,)), (320.0, 2.0, 3168, 12608, (1,)),
+    (320.0, 2.0, 3168, 6304, (1, 2, 3, 4)), (320.0, 2.0, 3168, 12608, (1,)),
     (320.0, 2.0, 3168, 25216, (1,)), (320.0, 2.0, 6336, 12608, (1,)), (320.0, 2.0, 6336, 25216, (1,)),
 ]
 
