@@ -1,4 +1,4 @@
-"""The PDE's m = 1 exponent at weak dissipation, with the space and the step refined alone.
+"""The PDE's exponents at weak dissipation, with the space and the step refined alone.
 
 Physics: the x-uniform bouncing state of the full equations between slip side
 walls (pyanalysis.pde), H = L = T = 10, b = chi = 0, units g = omega = 1, and
@@ -117,24 +117,29 @@ def point_name(R: float, gamma: float, nz: int, steps: int) -> str:
     return f"R{R:g}_g{gamma:g}_{nz}x{steps}"
 
 
+def _series(record: dict[str, Any]) -> tuple[float, float]:
+    """The R and drive of a point."""
+    return record["R"], record["gamma"]
+
+
+def _grid(record: dict[str, Any]) -> tuple[float, float, int, int]:
+    """What names a point: its R, drive, cells and steps."""
+    return *_series(record), record["nz"], record["steps"]
+
+
 def _start(out: Path, records: list[dict[str, Any]], R: float, gamma: float, nz: int,
            steps: int) -> np.ndarray | None:
     """The state of the finest point of this R and drive whose state is in ``out``
     and that is no finer than (``nz``, ``steps``) in either, on ``nz`` cells; None
     for none."""
     coarser = [(r["nz"], r["steps"]) for r in records
-               if (r["R"], r["gamma"]) == (R, gamma) and r["nz"] <= nz and r["steps"] <= steps
+               if _series(r) == (R, gamma) and r["nz"] <= nz and r["steps"] <= steps
                and (out / f"{point_name(R, gamma, r['nz'], r['steps'])}.state.npy").exists()]
     if not coarser:
         return None
     cells, its_steps = max(coarser)
     y = np.load(out / f"{point_name(R, gamma, cells, its_steps)}.state.npy")
     return y if cells == nz else regrid(y, nz)
-
-
-def _grid(record: dict[str, Any]) -> tuple[float, float, int, int]:
-    """What names a point: its R, drive, cells and steps."""
-    return record["R"], record["gamma"], record["nz"], record["steps"]
 
 
 def read_records(path: Path) -> list[dict[str, Any]]:
@@ -218,7 +223,7 @@ def _near(records: list[dict[str, Any]], R: float, gamma: float, nz: int,
           steps: int) -> dict[str, Any] | None:
     """The point of this R, drive and cells whose steps are within 1% of ``steps``
     (a grid's steps are rounded to 16 from its cells: 3152 beside 3168)."""
-    return next((r for r in records if (r["R"], r["gamma"], r["nz"]) == (R, gamma, nz)
+    return next((r for r in records if _series(r) == (R, gamma) and r["nz"] == nz
                  and abs(r["steps"] - steps) <= 0.01 * steps), None)
 
 
@@ -231,7 +236,7 @@ def refinements(records: list[dict[str, Any]]) -> list[str]:
         for name in ("cells", "steps"):
             grids = [(r["nz"] * 2**j, r["steps"]) if name == "cells" else
                      (r["nz"], r["steps"] * 2**j) for j in range(3)]
-            found = [_near(records, r["R"], r["gamma"], *g) for g in grids]
+            found = [_near(records, *_series(r), *g) for g in grids]
             if any(f is None for f in found):
                 continue
             values = [_m1(f) for f in found if f is not None]
@@ -321,9 +326,9 @@ def cells_limits(records: list[dict[str, Any]], m: int = 1) -> list[CellsLimit]:
     it and double the cells at one step (the most cells, then the most steps)."""
     records = [r for r in records if _ran(r, m)]
     limits = []
-    for R, gamma in sorted({(r["R"], r["gamma"]) for r in records}):
+    for R, gamma in sorted({_series(r) for r in records}):
         pairs = []
-        for fine in (r for r in records if (r["R"], r["gamma"]) == (R, gamma)):
+        for fine in (r for r in records if _series(r) == (R, gamma)):
             coarse = _near(records, R, gamma, fine["nz"] // 2, fine["steps"])
             if coarse is not None:
                 pairs.append((coarse, fine))
@@ -420,9 +425,9 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
                                  + "\n")
 
     figure, (axes, onset) = plt.subplots(1, 2, figsize=(13, 4.8))
-    for key in sorted({(r["R"], r["gamma"], _octave(r["steps"])) for r in records}):
+    for key in sorted({(*_series(r), _octave(r["steps"])) for r in records}):
         R, gamma, _ = key
-        group = [r for r in records if (r["R"], r["gamma"], _octave(r["steps"])) == key]
+        group = [r for r in records if (*_series(r), _octave(r["steps"])) == key]
         line = sorted((r["nz"], _m1(r)) for r in group)
         axes.plot(*zip(*line), "o-", label=f"R = {R:g}, Γ = {gamma:g}, "
                   f"{'/'.join(str(s) for s in sorted({r['steps'] for r in group}))} steps")
