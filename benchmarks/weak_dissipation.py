@@ -14,6 +14,7 @@ them (R = 200-280) and at Gamma = 1.1, 1.6 and 2.0 it runs pairs, 3168 and
 Run:  .venv/bin/python benchmarks/weak_dissipation.py [--out runs/weak]
           [--records docs/data/weak_dissipation.json]
           [--point R,GAMMA,NZ,STEPS[,MODES]] ... [--factor-gb 6] [--tolerance 1e-9]
+          [--docs [docs/pde.md]]
 
 Each point's record (the base state's summary, its periods and seconds, each
 mode's leading multipliers, matvecs and seconds, the peak memory) goes into
@@ -39,11 +40,13 @@ and drive, the limit of its two finest grids in the cells over those orders
 widened by the step's bound where a halving of the step was measured; and for
 each drive, R_c between the largest R that decays and the smallest that grows,
 beside the paper's two theories' R_c.  ``weak.png`` plots m = 1 against the
-cells, and the limits against R.
+cells, and the limits against R.  ``--docs`` pastes the four tables into
+docs/pde.md, whose "Weak dissipation" section prints them (a test keeps the
+two equal).
 
-The default series took 12 hours of one core, on two machines, the later 1.9-2.7
-times slower (the records' seconds; docs/pde.md, "Weak dissipation", gives each
-point's); it runs one point at a time, so two runs with disjoint ``--point``
+The default series costs its records' seconds (the first table of docs/pde.md,
+"Weak dissipation", gives each point's; they were run on two machines, the later
+1.9-2.7 times slower); it runs one point at a time, so two runs with disjoint ``--point``
 lists use both cores.
 """
 
@@ -53,6 +56,7 @@ import argparse
 import fcntl
 import json
 import math
+import re
 import resource
 import time
 from dataclasses import dataclass
@@ -98,6 +102,10 @@ DEFAULT_POINTS = [
 
 #: Where the points' records are kept
 RECORDS = Path(__file__).parents[1] / "docs" / "data" / "weak_dissipation.json"
+
+#: The section of the docs that prints the report's tables, and the section after it
+DOCS = Path(__file__).parents[1] / "docs" / "pde.md"
+DOCS_SECTION = ("## Weak dissipation", "## Tall boxes")
 
 #: The box's width; its height and temperature are BedParameters' defaults (10)
 WIDTH = 10.0
@@ -397,11 +405,14 @@ def _octave(steps: int) -> int:
     return round(math.log2(steps))
 
 
-def write_report(out: Path, records: list[dict[str, Any]]) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def _typeset(table: str) -> str:
+    """The table with its negative numbers' hyphens set as minus signs, as the docs print them."""
+    return re.sub(r"(?<![\w.])-(?=[\d.])", "\u2212", table)
 
+
+def report_tables(records: list[dict[str, Any]]) -> list[str]:
+    """The report's four tables: the points, the observed orders, the limit
+    bands and the neutral curve."""
     rows = ["| R | Γ | cells × steps | m = 1 | other modes | state s (periods) | "
             "modes s | peak GB |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in sorted(records, key=_grid):
@@ -421,8 +432,47 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
                      f"{c.low:+.6f} to {c.high:+.6f} | {c.sign} | {c.kind} |")
     curve = ["| Γ | R_c bracket | R_c (range) | at onset | averaged R_c | eq. 9 R_c |",
              "| --- | --- | --- | --- | --- | --- |", *neutral_curve(limits)]
-    (out / "weak.md").write_text("\n\n".join("\n".join(t) for t in (rows, orders, bands, curve))
-                                 + "\n")
+    return [_typeset("\n".join(t)) for t in (rows, orders, bands, curve)]
+
+
+def paste_tables(doc: str, tables: list[str]) -> str:
+    """``doc`` with each table of its weak-dissipation section whose header is
+    one of ``tables``' replaced by that table; the section's other tables (the
+    tolerance's) are its own.  Every one of ``tables`` must be found once."""
+    head, tail = doc.index(DOCS_SECTION[0]), doc.index(DOCS_SECTION[1])
+    by_header = {t.split("\n", 1)[0]: t for t in tables}
+    lines = doc[head:tail].split("\n")
+    out: list[str] = []
+    pasted: list[str] = []
+    first = 0
+    while first < len(lines):
+        end = first
+        while end < len(lines) and lines[end].startswith("|"):
+            end += 1
+        if end == first:
+            out.append(lines[first])
+            first += 1
+            continue
+        table = by_header.get(lines[first])
+        if table is None:
+            out.extend(lines[first:end])
+        else:
+            pasted.append(lines[first])
+            out.append(table)
+        first = end
+    if sorted(pasted) != sorted(by_header):
+        raise ValueError(f"{DOCS_SECTION[0]!r} holds the report's tables "
+                         f"{sorted(pasted)}, not each of {sorted(by_header)} once")
+    return doc[:head] + "\n".join(out) + doc[tail:]
+
+
+def write_report(out: Path, records: list[dict[str, Any]]) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    (out / "weak.md").write_text("\n\n".join(report_tables(records)) + "\n")
+    limits = cells_limits(records)
 
     figure, (axes, onset) = plt.subplots(1, 2, figsize=(13, 4.8))
     for key in sorted({(*_series(r), _octave(r["steps"])) for r in records}):
@@ -471,6 +521,9 @@ def main() -> None:
                         help="stage factors each map keeps, GB (default 6)")
     parser.add_argument("--tolerance", type=float, default=SETTLED,
                         help=f"the state's settle tolerance (default {SETTLED:g})")
+    parser.add_argument("--docs", type=Path, nargs="?", const=DOCS,
+                        help="also paste the report's tables into this file's weak-dissipation "
+                             "section (default docs/pde.md)")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -481,8 +534,12 @@ def main() -> None:
         save_record(args.records, record)
         print(f"R = {R:g}, Gamma = {gamma:g}, {nz} x {steps}: m = 1 {_m1(record):+.6f}",
               flush=True)
-    write_report(out, read_records(args.records))
+    records = read_records(args.records)
+    write_report(out, records)
     print(f"wrote {out / 'weak.md'} and {out / 'weak.png'}")
+    if args.docs is not None:
+        args.docs.write_text(paste_tables(args.docs.read_text(), report_tables(records)))
+        print(f"pasted its tables into {args.docs}")
 
 
 if __name__ == "__main__":

@@ -113,12 +113,30 @@ def test_a_saved_record_replaces_its_grid_and_keeps_the_others(tmp_path: Path) -
 
 
 def test_the_kept_records_hold_every_default_point() -> None:
-    # The docs' tables are weak.md written from these records
     records = weak.read_records(weak.RECORDS)
     grids = {(r["R"], r["gamma"], r["nz"], r["steps"]): [m["m"] for m in r["modes"]]
              for r in records}
     assert {(R, gamma, nz, steps): list(modes) for R, gamma, nz, steps, modes
             in weak.DEFAULT_POINTS} == grids
+
+
+def test_the_docs_print_the_tables_the_kept_records_give() -> None:
+    doc = weak.DOCS.read_text()
+    assert weak.paste_tables(doc, weak.report_tables(weak.read_records(weak.RECORDS))) == doc
+
+
+def test_pasting_replaces_the_report_tables_and_keeps_the_others() -> None:
+    doc = ("# x\n\n## Weak dissipation\n\n| a | b |\n| --- | --- |\n| 1 | 2 |\n\ntext\n\n"
+           "| kept | c |\n| --- | --- |\n| 3 | 4 |\n\n## Tall boxes\n\n| a | b |\n| 9 | 9 |\n")
+    pasted = weak.paste_tables(doc, ["| a | b |\n| --- | --- |\n| 5 | 6 |\n| 7 | 8 |"])
+    assert pasted == doc.replace("| 1 | 2 |", "| 5 | 6 |\n| 7 | 8 |", 1)
+    with pytest.raises(ValueError, match="not each of"):
+        weak.paste_tables(doc, ["| missing |\n| --- |"])
+
+
+def test_negative_numbers_are_set_with_the_minus_sign_and_exponents_are_not() -> None:
+    assert weak._typeset("| -0.5 | +0.1 | 1e-09 | --- | (-2) |") == \
+        "| \u22120.5 | +0.1 | 1e-09 | --- | (\u22122) |"
 
 
 def test_a_recorded_point_gets_the_modes_it_lacks_and_keeps_the_rest(tmp_path: Path) -> None:
