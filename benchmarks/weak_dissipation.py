@@ -38,8 +38,8 @@ of the scheme's 2, the Richardson estimate of that direction's limit; for each R
 and drive, the limit of its two finest grids in the cells over those orders
 (m = 1's, and any other mode's that a pair of grids ran),
 widened by the step's bound where a halving of the step was measured; and for
-each drive, R_c between the largest R that decays and the smallest that grows,
-beside the paper's two theories' R_c.  ``weak.png`` plots m = 1 against the
+each drive, R_c of the largest exponent over those modes, between the largest R
+that decays and the smallest that grows, beside the paper's two theories' R_c.  ``weak.png`` plots m = 1 against the
 cells, and the limits against R.  ``--docs`` pastes the four tables into
 docs/pde.md, whose "Weak dissipation" section prints them (a test keeps the
 two equal).
@@ -59,7 +59,7 @@ import math
 import re
 import resource
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -371,26 +371,51 @@ def _theory_onset_r(method: Method, gamma: float) -> float:
     return float(brentq(peak, 0.5, 160.0, xtol=1e-3))
 
 
+def leading(limits: list[CellsLimit]) -> list[tuple[CellsLimit, tuple[int, ...]]]:
+    """Per R and drive, the band of the largest exponent over the modes that have
+    a limit there, and those modes.
+
+    The largest exponent lies between the modes' largest low and largest high
+    ends.  It grows as its growing mode does (that mode's step decides), and it
+    decays only as all of them do (every step decides); the band is named by the
+    mode whose end decides: the largest low where it grows, else the largest high.
+    """
+    combined = []
+    for R, gamma in sorted({(c.R, c.gamma) for c in limits}):
+        here = [c for c in limits if (c.R, c.gamma) == (R, gamma)]
+        low = max(here, key=lambda c: c.low)
+        named = low if low.low > 0 else max(here, key=lambda c: c.high)
+        checked = low.step_checked if low.low > 0 else all(c.step_checked for c in here)
+        combined.append((replace(named, low=low.low, high=max(c.high for c in here),
+                                 step_checked=checked),
+                         tuple(sorted(c.m for c in here))))
+    return combined
+
+
 def neutral_curve(limits: list[CellsLimit]) -> list[str]:
-    """Per drive, R_c: the bracket between the largest R that decays and the
-    smallest that grows, and where the bands' lines cross zero between them."""
+    """Per drive, R_c of the largest exponent over the modes with limits: the
+    bracket between the largest R that decays and the smallest that grows, and
+    where the bands' lines cross zero between them."""
     lines = []
     for gamma in sorted({c.gamma for c in limits}):
-        column = sorted((c for c in limits if c.gamma == gamma), key=lambda c: c.R)
-        grows = [c.R for c in column if c.sign == "grows"]
-        decays = [c.R for c in column if c.sign == "decays" and (not grows or c.R < grows[0])]
+        column = sorted((c for c in leading(limits) if c[0].gamma == gamma),
+                        key=lambda c: c[0].R)
+        grows = [c.R for c, _ in column if c.sign == "grows"]
+        decays = [c.R for c, _ in column
+                  if c.sign == "decays" and (not grows or c.R < grows[0])]
         theories = (f"{_theory_onset_r('averaged', gamma):.2f} | "
                     f"{_theory_onset_r('floquet', gamma):.2f}")
         if not grows or not decays:
-            lines.append(f"| {gamma:g} | no crossing decided (R {column[0].R:g}–{column[-1].R:g}: "
-                         f"{', '.join(c.sign for c in column)}) | | | {theories} |")
+            signs = "; ".join(f"{c.R:g}: {c.sign} (m = {', '.join(map(str, modes))})"
+                              for c, modes in column)
+            lines.append(f"| {gamma:g} | no crossing decided (R {signs}) | | | {theories} |")
             continue
-        inside = [c for c in column if decays[-1] <= c.R <= grows[0]]
+        inside = [c for c, _ in column if decays[-1] <= c.R <= grows[0]]
         ends = [_zero_in_log_r([(c.R, getattr(c, end)) for c in inside])
                 for end in ("high", "mid", "low")]
         onset = next(c for c in inside if c.R == grows[0])
         lines.append(f"| {gamma:g} | {decays[-1]:g}–{grows[0]:g} | {ends[1]:.0f} "
-                     f"({ends[0]:.0f}–{ends[2]:.0f}) | m = 1, {onset.kind} | {theories} |")
+                     f"({ends[0]:.0f}–{ends[2]:.0f}) | m = {onset.m}, {onset.kind} | {theories} |")
     return lines
 
 
@@ -422,11 +447,11 @@ def report_tables(records: list[dict[str, Any]]) -> list[str]:
                     f"{r['modes_s']:.0f} | {r['maxrss_GB']:.1f} |")
     orders = ["| R | Γ | refined | grids | increments, observed order | its limit |",
               "| --- | --- | --- | --- | --- | --- |", *refinements(records)]
-    limits = cells_limits(records)
-    higher_modes = sorted({d["m"] for r in records for d in r["modes"]} - {1})
+    modes = sorted({d["m"] for r in records for d in r["modes"]})
+    limits = [c for m in modes for c in cells_limits(records, m)]
     bands = ["| R | Γ | m | grids | limit (cells, step) | sign | leading multiplier |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
-    for c in limits + [c for m in higher_modes for c in cells_limits(records, m)]:
+    for c in limits:
         bands.append(f"| {c.R:g} | {c.gamma:g} | {c.m} | "
                      f"{' → '.join(f'{nz}×{steps}' for nz, steps in c.grids)} | "
                      f"{c.low:+.6f} to {c.high:+.6f} | {c.sign} | {c.kind} |")

@@ -164,3 +164,31 @@ def test_a_second_mode_gets_its_own_band_from_the_pairs_that_ran_it() -> None:
     assert (limit.low, limit.high) == weak.limit_band(-1e-3, -3e-3, weak.ASYMPTOTIC_ORDERS)
     # the step was halved for m = 1 only
     assert limit.sign == "decays in the cells, step unchecked"
+
+
+def _with_mode(records: list[dict[str, Any]], m: int, values: list[float]) -> list[dict[str, Any]]:
+    for r, value in zip(records, values):
+        r["modes"].append({"m": m, "exponents": [value], "kinds": ["complex"]})
+    return records
+
+
+def test_a_higher_mode_that_grows_sets_the_onset_and_names_it() -> None:
+    # m = 1 decays at R = 200; m = 2, refined on all three grids, grows there
+    records = series(160.0, -6e-4) + _with_mode(series(200.0, -1e-4), 2, [3e-3, 2e-3, 2e-3])
+    limits = weak.cells_limits(records) + weak.cells_limits(records, m=2)
+    (low, _), (high, modes) = weak.leading(limits)
+    assert (low.m, low.sign) == (1, "decays")
+    assert (high.m, high.sign, modes) == (2, "grows", (1, 2))
+    (line,) = weak.neutral_curve(limits)
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[1] == "160–200" and cells[3] == "m = 2, complex"
+
+
+def test_the_largest_exponent_decays_only_where_every_mode_s_step_was_checked() -> None:
+    records = _with_mode(series(320.0, -4e-3), 3, [-1e-3, -2e-3])
+    limits = weak.cells_limits(records) + weak.cells_limits(records, m=3)
+    ((largest, modes),) = weak.leading(limits)
+    assert largest.sign == "decays in the cells, step unchecked" and modes == (1, 3)
+    assert largest.m == 3 and largest.high == max(c.high for c in limits)
+    (line,) = weak.neutral_curve(limits)
+    assert "320: decays in the cells, step unchecked (m = 1, 3)" in line
