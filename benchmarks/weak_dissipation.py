@@ -39,10 +39,10 @@ and drive, the limit of its two finest grids in the cells over those orders
 (m = 1's, and any other mode's that a pair of grids ran),
 widened by the step's bound where a halving of the step was measured; and for
 each drive, R_c of the largest exponent over those modes, between the largest R
-that decays and the smallest that grows, beside the paper's two theories' R_c.  ``weak.png`` plots m = 1 against the
-cells, and the limits against R.  ``--docs`` pastes the four tables into
-docs/pde.md, whose "Weak dissipation" section prints them (a test keeps the
-two equal).
+that decays and the smallest that grows, beside the paper's two theories' R_c.
+``weak.png`` plots m = 1 against the cells, and the limits against R.
+``--docs`` pastes the four tables into docs/pde.md, whose "Weak dissipation"
+section prints them (a test keeps the two equal).
 
 The default series costs its records' seconds (the first table of docs/pde.md,
 "Weak dissipation", gives each point's; they were run on two machines, the later
