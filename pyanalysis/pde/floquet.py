@@ -37,10 +37,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg.lapack import dgbtrf, dgbtrs
 from scipy.sparse.linalg import LinearOperator, eigs, gmres
 
 from pyanalysis.errors import ParameterError, check_in_range, check_integer
+from pyanalysis.pde.banded import Factors, band_system, factorise, solve
 from pyanalysis.pde.base import BaseState
 from pyanalysis.pde.params import FACTOR_BYTES_PER_CELL_STEP, FACTOR_MEMORY
 from pyanalysis.pde.scheme import (
@@ -176,17 +176,17 @@ class PeriodMap:
         self._start = self._jacobians(base.states[:1])[0]
         per_stage = FACTOR_BYTES_PER_CELL_STEP / 2 * grid.nz
         self.kept = min(2 * self.steps, int(factor_memory // per_stage))
-        self._factors: list[tuple[Array, Array]] = []
+        self._factors: list[Factors] = []
         for first in range(0, self.kept, _CHUNK):
             self._factors += self._factorise(first, min(first + _CHUNK, self.kept))
         self._chunk_first = self.kept
-        self._chunk: list[tuple[Array, Array]] = []
+        self._chunk: list[Factors] = []
 
     def _jacobians(self, states: Array) -> Array:
         p = self._base.params
         return _linear_jacobian(derivatives(states, p, self._h), self.k, p.nu, p.chi, self._h)
 
-    def _factorise(self, first: int, last: int) -> list[tuple[Array, Array]]:
+    def _factorise(self, first: int, last: int) -> list[Factors]:
         """The LU factors of stages ``first`` to ``last`` - 1, in the order the
         product uses them: the stage of each step, then its end."""
         base = self._base
@@ -196,13 +196,13 @@ class PeriodMap:
                 base.states[level // 2 + 1]
         factors = []
         for jac in self._jacobians(levels):
-            system = np.zeros((3 * _BAND + 1, self.size))
+            system = band_system(_BAND, _BAND, self.size)
             system[_BAND:] = -self.scale * jac
             system[2 * _BAND] += 1.0
-            lu, pivots, info = dgbtrf(system, _BAND, _BAND, overwrite_ab=True)
+            lu, pivots, info = factorise(system, _BAND, _BAND)
             if info != 0:
                 raise ParameterError("base", "a stage matrix", "a regular system",
-                                     f"LAPACK dgbtrf info {info}")
+                                     f"a zero pivot in column {info}")
             factors.append((lu, pivots))
         return factors
 
@@ -214,8 +214,7 @@ class PeriodMap:
                 self._chunk_first = level
                 self._chunk = self._factorise(level, min(level + _CHUNK, 2 * self.steps))
             lu, pivots = self._chunk[level - self._chunk_first]
-        x, _ = dgbtrs(lu, _BAND, _BAND, rhs, pivots)
-        return x
+        return solve(lu, pivots, _BAND, _BAND, rhs)
 
     def __call__(self, x: Array) -> Array:
         """M x."""

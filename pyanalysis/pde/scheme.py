@@ -43,9 +43,9 @@ from typing import Literal, overload
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from pyanalysis.errors import ParameterError, StageFailed, check_integer
+from pyanalysis.pde.banded import Factors, band_system, factorise, solve
 from pyanalysis.pde.params import BedParameters, Grid
 
 __all__ = [
@@ -214,14 +214,14 @@ def _bands(d: Derivatives, scale: float) -> Array:
     return ab
 
 
-def _factorise(y: Array, params: BedParameters, h: float, scale: float) -> tuple[Array, Array]:
-    """LU factors of I - scale J(y), for LAPACK's banded solver."""
-    system = np.zeros((7, y.size))
+def _factorise(y: Array, params: BedParameters, h: float, scale: float) -> Factors:
+    """LU factors of I - scale J(y) (pyanalysis.pde.banded)."""
+    system = band_system(2, 2, y.size)
     system[2:] = _bands(derivatives(y, params, h), scale)
-    lu, pivots, info = dgbtrf(system, 2, 2, overwrite_ab=True)
+    lu, pivots, info = factorise(system, 2, 2)
     if info != 0:
         raise ParameterError("state", "a stage matrix", "a regular system",
-                             f"LAPACK dgbtrf info {info}")
+                             f"a zero pivot in column {info}")
     return lu, pivots
 
 
@@ -239,7 +239,7 @@ def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float
     previous = math.inf
     for _ in range(_NEWTON_ITERATIONS):
         residual = y - scale * right_hand_side(y, t, params, h) - rhs
-        correction, _ = dgbtrs(*factors[:1], 2, 2, residual, factors[1])
+        correction = solve(*factors, 2, 2, residual)
         size = np.max(np.abs(correction))
         if not np.isfinite(size):
             y = y - correction
