@@ -80,14 +80,18 @@ def _linear_jacobian(d: Derivatives, k: float, nu: float, chi: float, h: float) 
     n = linear_size(nz)
     ab = np.zeros((levels, 2 * _BAND + 1, n))
     cells = np.arange(nz)
-    faces = np.arange(1, nz)
-    i_rho, i_u, i_w = 3 * cells, 3 * cells + 1, 3 * faces - 1
+    # The unknowns interleave cell by cell: rho_j at 3 j, u1_j at 3 j + 1, w1 of face i at 3 i - 1
+    i_rho, i_u, i_w = (0, nz), (1, nz), (2, nz - 1)
 
-    def put(rows: NDArray[np.intp], offset: int, values: Array | float) -> None:
-        values = np.broadcast_to(values, (levels, rows.size))
-        cols = rows + offset
-        ok = (cols >= 0) & (cols < n)
-        ab[:, _BAND - offset, cols[ok]] += values[:, ok]
+    def put(rows: tuple[int, int], offset: int, values: Array | float) -> None:
+        """Add ``values`` to A[r, r + offset] for the rows r = first + 3 j
+        (j < count) whose column is inside the matrix: a strided slice of a band."""
+        first, count = rows
+        start = first + offset
+        lo = (-start + 2) // 3 if start < 0 else 0
+        hi = min(count, (n - 1 - start) // 3 + 1)
+        values = np.broadcast_to(values, (levels, count))
+        ab[:, _BAND - offset, start + 3 * lo:start + 3 * (hi - 1) + 1:3] += values[:, lo:hi]
 
     # Mass of cell j: the base scheme's derivatives, and the horizontal flux
     put(i_rho, -3, d.mass_rho_below)
