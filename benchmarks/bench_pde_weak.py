@@ -25,6 +25,12 @@ Run:  .venv/bin/python benchmarks/bench_pde_weak.py [--quick] [--fineness F]
    marched, seconds for the state and for the exponent, the exponent.
 Takes about 6 minutes (2 with --quick) on one core.
 
+--banded, alone: side by side, at R = 160 on 1584 x 1584 (the series' coarsest
+grid there), the state from rest and its m = 1 exponent with the compiled banded
+LU (pyanalysis.pde.banded, the product) and with scipy's LAPACK dgbtrf/dgbtrs
+(the baseline, which it replaced): the ratio of their times, and the exponents,
+which must agree to rounding.  About 10 minutes of one core.
+
 --band, alone: side by side, the answer at R = 160 (Gamma = 1.2) with its
 error shown, the m = 1 exponent's limit band from 3168 and 6336 cells at 3152
 steps (the finer started from the coarser's state), with each state settled
@@ -37,11 +43,17 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
+from scipy.linalg.lapack import dgbtrf, dgbtrs
 from weak_dissipation import ASYMPTOTIC_ORDERS
 
 import pyanalysis.pde.base as pde_base
+import pyanalysis.pde.floquet as pde_floquet
+import pyanalysis.pde.scheme as pde_scheme
 from pyanalysis.analysis.convergence import limit_band
+from pyanalysis.pde.banded import Array
 from pyanalysis.pde.floquet import floquet_modes
 from pyanalysis.pde.params import FACTOR_BYTES_PER_CELL_STEP, BedParameters, Grid, map_memory
 from pyanalysis.pde.stability import settled_state, wavenumber
@@ -88,6 +100,44 @@ def kept_factors_side_by_side() -> None:
           f"exponents {exponents[0]:.10f} and {exponents[1]:.10f}")
 
 
+@contextmanager
+def lapack_banded() -> Iterator[None]:
+    """Scipy's LAPACK banded LU and solve in place of the compiled ones, in the
+    march and the Floquet maps (the baseline; its pivots stay its own, 0-based)."""
+    def factorise(system: Array, kl: int, ku: int) -> tuple[Array, Array, int]:
+        lu, pivots, info = dgbtrf(system, kl, ku, overwrite_ab=True)
+        return lu, pivots, info
+
+    def solve(lu: Array, pivots: Array, kl: int, ku: int, rhs: Array) -> Array:
+        x, _ = dgbtrs(lu, kl, ku, rhs, pivots)
+        return x
+
+    modules = (pde_scheme, pde_floquet)
+    compiled = [{name: getattr(module, name) for name in ("factorise", "solve")}
+                for module in modules]
+    for module in modules:
+        vars(module).update(factorise=factorise, solve=solve)
+    try:
+        yield
+    finally:
+        for module, names in zip(modules, compiled):
+            vars(module).update(names)
+
+
+def banded_side_by_side() -> None:
+    params = BedParameters(gamma=1.2, R=160.0)
+    grid = Grid(1584, 1584)
+    compiled = one_exponent(params, grid)
+    with lapack_banded():
+        lapack = one_exponent(params, grid)
+    print(f"R = 160, 1584 cells x 1584 steps, {compiled[3]} and {lapack[3]} periods: state "
+          f"{compiled[1]:.1f} s compiled, {lapack[1]:.1f} s LAPACK (x {lapack[1] / compiled[1]:.2f}); "
+          f"exponent {compiled[2]:.1f} s against {lapack[2]:.1f} s (x {lapack[2] / compiled[2]:.2f}); "
+          f"in all x {(lapack[1] + lapack[2]) / (compiled[1] + compiled[2]):.2f}; exponents "
+          f"{compiled[0]:.12f} and {lapack[0]:.12f} (difference {abs(compiled[0] - lapack[0]):.1e})",
+          flush=True)
+
+
 #: The settle tolerance the band is measured with: on 1584 x 1584 at R = 160 the
 #: exponent moved by 1.6e-9 between it and 1e-9 (docs/pde.md, "Weak dissipation")
 BAND_TOLERANCE = 1e-5
@@ -103,7 +153,7 @@ def band_side_by_side() -> None:
             exponents.append(floquet_modes(base, wavenumber(1, 10.0), count=2).leading.exponent)
             start = base.states[0]
             periods.append(base.periods_marched)
-        low, high = limit_band(*exponents, ASYMPTOTIC_ORDERS)
+        low, high = limit_band(exponents[0], exponents[1], ASYMPTOTIC_ORDERS)
         print(f"R = 160, 3168 and 6336 x 3152, settled to {tolerance:g} ({label}): "
               f"{(time.perf_counter() - started) / 60:.1f} min, periods {periods}, exponents "
               f"{exponents[0]:+.9f} {exponents[1]:+.9f}, band {low:+.9f} to {high:+.9f}",
@@ -129,9 +179,14 @@ def main() -> None:
                         help="of the resolving grid (default 0.25)")
     parser.add_argument("--band", action="store_true",
                         help="only the R = 160 band at two tolerances (about 25 minutes)")
+    parser.add_argument("--banded", action="store_true",
+                        help="only the compiled banded LU against LAPACK's (about 10 minutes)")
     args = parser.parse_args()
     if args.band:
         band_side_by_side()
+        return
+    if args.banded:
+        banded_side_by_side()
         return
     side_by_side()
     kept_factors_side_by_side()
