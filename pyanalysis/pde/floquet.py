@@ -206,7 +206,7 @@ class PeriodMap:
             lu, pivots, info = factorise(system, _BAND, _BAND)
             if info != 0:
                 raise ParameterError("base", "a stage matrix", "a regular system",
-                                     f"a zero pivot in column {info}")
+                                     f"a zero pivot, U[{info - 1}, {info - 1}] = 0")
             factors.append((lu, pivots))
         return factors
 

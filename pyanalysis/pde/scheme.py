@@ -221,7 +221,7 @@ def _factorise(y: Array, params: BedParameters, h: float, scale: float) -> Facto
     lu, pivots, info = factorise(system, 2, 2)
     if info != 0:
         raise ParameterError("state", "a stage matrix", "a regular system",
-                             f"a zero pivot in column {info}")
+                             f"a zero pivot, U[{info - 1}, {info - 1}] = 0")
     return lu, pivots
 
 
