@@ -5,9 +5,9 @@
  *
  * The PDE's stage matrices have 2 or 3 diagonals either side, so LAPACK
  * spends most of its time calling BLAS once a column (a rank-1 update of at
- * most 3 x 6 entries, a swap, a scaling): about 300 us a solve of 9500
- * unknowns, where the arithmetic is 30 us (docs/performance.md).  The loops
- * below do the same operations in the same order, without the calls.
+ * most 3 x 6 entries, a swap, a scaling).  The loops below do the same
+ * operations in the same order without the calls, two to four times as fast
+ * (docs/performance.md).
  *
  * Storage (LAPACK's): ab is column-major, ldab = 2 kl + ku + 1 rows by n
  * columns; A[i, j] sits at row kl + ku + i - j of column j, and the top kl

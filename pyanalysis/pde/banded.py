@@ -2,8 +2,8 @@
 
 LAPACK's dgbtrf and dgbtrs, as the compiled :mod:`pyanalysis.pde._banded`
 runs them: the same operations in the same order, in LAPACK's band storage,
-without the BLAS call a column that makes LAPACK's solve of a matrix with 2-3
-diagonals either side cost ten times its arithmetic (docs/performance.md).
+without the BLAS call a column that dominates LAPACK's time for a matrix with
+2-3 diagonals either side (two to four times as fast, docs/performance.md).
 
 A system is held as LAPACK holds it: ``2 kl + ku + 1`` rows by ``n`` columns
 in Fortran order, ``A[i, j]`` in row ``kl + ku + i - j`` of column ``j``, the
