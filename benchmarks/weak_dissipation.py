@@ -399,9 +399,9 @@ def neutral_curve(limits: list[CellsLimit]) -> list[str]:
     bracket between the largest R that decays and the smallest that grows, and
     where the bands' lines cross zero between them."""
     lines = []
+    largest = leading(limits)
     for gamma in sorted({c.gamma for c in limits}):
-        column = sorted((c for c in leading(limits) if c[0].gamma == gamma),
-                        key=lambda c: c[0].R)
+        column = sorted((c for c in largest if c[0].gamma == gamma), key=lambda c: c[0].R)
         grows = [c.R for c, _ in column if c.sign == "grows"]
         decays = [c.R for c, _ in column
                   if c.sign == "decays" and (not grows or c.R < grows[0])]
@@ -493,12 +493,14 @@ def paste_tables(doc: str, tables: list[str]) -> str:
     return doc[:head] + "\n".join(out) + doc[tail:]
 
 
-def write_report(out: Path, records: list[dict[str, Any]]) -> None:
+def write_report(out: Path, records: list[dict[str, Any]]) -> list[str]:
+    """Write weak.md and weak.png; returns weak.md's tables."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    (out / "weak.md").write_text("\n\n".join(report_tables(records)) + "\n")
+    tables = report_tables(records)
+    (out / "weak.md").write_text("\n\n".join(tables) + "\n")
     limits = cells_limits(records)
 
     figure, (axes, onset) = plt.subplots(1, 2, figsize=(13, 4.8))
@@ -528,6 +530,7 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> None:
         onset.legend(fontsize=7)
     figure.tight_layout()
     figure.savefig(out / "weak.png", dpi=120)
+    return tables
 
 
 def _point(text: str) -> tuple[float, float, int, int, tuple[int, ...]]:
@@ -561,11 +564,10 @@ def main() -> None:
         save_record(args.records, record)
         print(f"R = {R:g}, Gamma = {gamma:g}, {nz} x {steps}: m = 1 {_m1(record):+.6f}",
               flush=True)
-    records = read_records(args.records)
-    write_report(out, records)
+    tables = write_report(out, read_records(args.records))
     print(f"wrote {out / 'weak.md'} and {out / 'weak.png'}")
     if args.docs is not None:
-        args.docs.write_text(paste_tables(args.docs.read_text(), report_tables(records)))
+        args.docs.write_text(paste_tables(args.docs.read_text(), tables))
         print(f"pasted its tables into {args.docs}")
 
 
