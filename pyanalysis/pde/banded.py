@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from pyanalysis.errors import ParameterError
 from pyanalysis.pde import _banded
 
 Array = NDArray[np.float64]
@@ -53,6 +54,17 @@ def factorise(system: Array, kl: int, ku: int) -> tuple[Array, Pivots, int]:
     pivots = np.empty(system.shape[1], dtype=np.intc)
     info = _banded.factorise(system.T, kl, ku, pivots)
     return system, pivots, info
+
+
+def regular_factors(system: Array, kl: int, ku: int, source: str) -> Factors:
+    """:func:`factorise`'s factors of a matrix built from the argument ``source``;
+    a ParameterError naming it where a pivot is zero, since a stage matrix
+    I - c J is singular only for a state no step can take."""
+    lu, pivots, info = factorise(system, kl, ku)
+    if info != 0:
+        raise ParameterError(source, "a stage matrix", "a regular system",
+                             f"a zero pivot, U[{info - 1}, {info - 1}] = 0")
+    return lu, pivots
 
 
 def solve(lu: Array, pivots: Pivots, kl: int, ku: int, rhs: Array) -> Array:

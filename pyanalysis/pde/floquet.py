@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 from scipy.sparse.linalg import LinearOperator, eigs, gmres
 
 from pyanalysis.errors import ParameterError, check_in_range, check_integer
-from pyanalysis.pde.banded import Factors, band_system, factorise, solve
+from pyanalysis.pde.banded import Factors, band_system, regular_factors, solve
 from pyanalysis.pde.base import BaseState
 from pyanalysis.pde.params import FACTOR_BYTES_PER_CELL_STEP, FACTOR_MEMORY
 from pyanalysis.pde.scheme import (
@@ -203,11 +203,7 @@ class PeriodMap:
             system = band_system(_BAND, _BAND, self.size)
             system[_BAND:] = -self.scale * jac
             system[2 * _BAND] += 1.0
-            lu, pivots, info = factorise(system, _BAND, _BAND)
-            if info != 0:
-                raise ParameterError("base", "a stage matrix", "a regular system",
-                                     f"a zero pivot, U[{info - 1}, {info - 1}] = 0")
-            factors.append((lu, pivots))
+            factors.append(regular_factors(system, _BAND, _BAND, "base"))
         return factors
 
     def _solve(self, level: int, rhs: Array) -> Array:

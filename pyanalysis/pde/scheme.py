@@ -45,7 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pyanalysis.errors import ParameterError, StageFailed, check_integer
-from pyanalysis.pde.banded import Factors, band_system, factorise, solve
+from pyanalysis.pde.banded import Factors, band_system, regular_factors, solve
 from pyanalysis.pde.params import BedParameters, Grid
 
 __all__ = [
@@ -218,11 +218,7 @@ def _factorise(y: Array, params: BedParameters, h: float, scale: float) -> Facto
     """LU factors of I - scale J(y) (pyanalysis.pde.banded)."""
     system = band_system(2, 2, y.size)
     system[2:] = _bands(derivatives(y, params, h), scale)
-    lu, pivots, info = factorise(system, 2, 2)
-    if info != 0:
-        raise ParameterError("state", "a stage matrix", "a regular system",
-                             f"a zero pivot, U[{info - 1}, {info - 1}] = 0")
-    return lu, pivots
+    return regular_factors(system, 2, 2, "state")
 
 
 def _solve_stage(y: Array, rhs: Array, t: float, params: BedParameters, h: float,

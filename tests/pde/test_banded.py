@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 
-from pyanalysis.pde.banded import band_system, factorise, solve
+from pyanalysis.errors import ParameterError
+from pyanalysis.pde.banded import band_system, factorise, regular_factors, solve
 
 
 def random_band(kl: int, ku: int, n: int, seed: int) -> np.ndarray:
@@ -58,6 +59,15 @@ def test_a_zero_pivot_is_reported_as_lapack_reports_it() -> None:
     system[2:, 4] = 0.0  # column 4 of A is zero: U[4, 4] = 0
     _, _, reference_info = dgbtrf(system.copy(order="F"), 2, 2)
     assert factorise(system, 2, 2)[2] == reference_info == 5
+
+
+def test_a_singular_stage_matrix_names_the_argument_it_came_from() -> None:
+    system = random_band(2, 2, 9, seed=3)
+    system[2:, 4] = 0.0
+    with pytest.raises(ParameterError, match=r"base = .*U\[4, 4\] = 0"):
+        regular_factors(system, 2, 2, "base")
+    lu, pivots = regular_factors(random_band(2, 2, 9, seed=3), 2, 2, "base")
+    assert lu.shape == (7, 9) and pivots.shape == (9,)
 
 
 def test_storage_that_is_not_lapack_s_is_refused() -> None:
