@@ -49,6 +49,7 @@ from contextlib import contextmanager
 from scipy.linalg.lapack import dgbtrf, dgbtrs
 from weak_dissipation import ASYMPTOTIC_ORDERS
 
+import pyanalysis.pde.banded as pde_banded
 import pyanalysis.pde.base as pde_base
 import pyanalysis.pde.floquet as pde_floquet
 import pyanalysis.pde.scheme as pde_scheme
@@ -112,16 +113,17 @@ def lapack_banded() -> Iterator[None]:
         x, _ = dgbtrs(lu, kl, ku, rhs, pivots)
         return x
 
-    modules = (pde_scheme, pde_floquet)
-    compiled = [{name: getattr(module, name) for name in ("factorise", "solve")}
-                for module in modules]
-    for module in modules:
-        vars(module).update(factorise=factorise, solve=solve)
+    # The stages factorise through banded.regular_factors and solve by their own names
+    patched = [(pde_banded, "factorise", factorise), (pde_scheme, "solve", solve),
+               (pde_floquet, "solve", solve)]
+    compiled = [(module, name, getattr(module, name)) for module, name, _ in patched]
+    for module, name, value in patched:
+        setattr(module, name, value)
     try:
         yield
     finally:
-        for module, names in zip(modules, compiled):
-            vars(module).update(names)
+        for module, name, value in compiled:
+            setattr(module, name, value)
 
 
 def banded_side_by_side() -> None:
