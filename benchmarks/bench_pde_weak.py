@@ -8,7 +8,7 @@ like R^2 and its linear map keeps 536 bytes a cell-step up to a budget
 (pyanalysis.pde.params.map_memory).
 
 Run:  .venv/bin/python benchmarks/bench_pde_weak.py [--quick] [--fineness F]
-      .venv/bin/python benchmarks/bench_pde_weak.py --band
+      .venv/bin/python benchmarks/bench_pde_weak.py --band | --banded | --r80
 
 1. Side by side, at R = 20 on a quarter of the resolving grid: the periodic
    state with every period's stage iterations guided by the period before
@@ -37,6 +37,11 @@ steps (the finer started from the coarser's state), with each state settled
 until a period changes it by 1e-9 of its size (the baseline, settled_state's
 default) and by 1e-5 (the product): the ratio of their times, and the two
 bands, which must agree far inside their width.  About 25 minutes of one core.
+
+--r80, alone: side by side, the R = 80 point (Gamma = 1.2, half its resolving
+grid, 3168 x 3152) from rest and its m = 1 exponent, the state settled to 1e-9
+(the baseline) and to 1e-5 (the product), as --band's: their minutes, against
+the goal of 3, and the exponents.  About 8 minutes of one core.
 """
 
 from __future__ import annotations
@@ -60,10 +65,11 @@ from pyanalysis.pde.params import FACTOR_BYTES_PER_CELL_STEP, BedParameters, Gri
 from pyanalysis.pde.stability import settled_state, wavenumber
 
 
-def one_exponent(params: BedParameters, grid: Grid) -> tuple[float, float, float, int]:
+def one_exponent(params: BedParameters, grid: Grid, tolerance: float = pde_base.SETTLED
+                 ) -> tuple[float, float, float, int]:
     """The m = 1 exponent, the seconds of the state and of the exponent, the periods."""
     started = time.perf_counter()
-    base = settled_state(params, grid)
+    base = settled_state(params, grid, tolerance=tolerance)
     base_s = time.perf_counter() - started
     started = time.perf_counter()
     exponent = floquet_modes(base, wavenumber(1, 10.0), count=1).leading.exponent
@@ -162,6 +168,16 @@ def band_side_by_side() -> None:
               flush=True)
 
 
+def r80_side_by_side() -> None:
+    params = BedParameters(gamma=1.2, R=80.0)
+    grid = Grid.resolving(params, 0.5)
+    for label, tolerance in (("baseline", pde_base.SETTLED), ("product", BAND_TOLERANCE)):
+        exponent, base_s, floquet_s, periods = one_exponent(params, grid, tolerance)
+        print(f"R = 80, {grid.nz} cells x {grid.steps} steps, settled to {tolerance:g} ({label}): "
+              f"{(base_s + floquet_s) / 60:.2f} min (state {base_s:.1f} s, {periods} periods; "
+              f"exponent {floquet_s:.1f} s), exponent {exponent:+.9f}", flush=True)
+
+
 def against_R(values: list[float], fineness: float) -> None:
     print(f"R      cells  steps  periods  state s  exponent s  memory GB  exponent "
           f"(fineness {fineness:g})")
@@ -181,6 +197,8 @@ def main() -> None:
                         help="of the resolving grid (default 0.25)")
     parser.add_argument("--band", action="store_true",
                         help="only the R = 160 band at two tolerances (about 25 minutes)")
+    parser.add_argument("--r80", action="store_true",
+                        help="only the R = 80 point at two tolerances (about 8 minutes)")
     parser.add_argument("--banded", action="store_true",
                         help="only the compiled banded LU against LAPACK's (about 10 minutes)")
     args = parser.parse_args()
@@ -189,6 +207,9 @@ def main() -> None:
         return
     if args.banded:
         banded_side_by_side()
+        return
+    if args.r80:
+        r80_side_by_side()
         return
     side_by_side()
     kept_factors_side_by_side()
