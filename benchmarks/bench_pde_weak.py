@@ -149,11 +149,13 @@ def banded_side_by_side() -> None:
 #: The settle tolerance the band is measured with: on 1584 x 1584 at R = 160 the
 #: exponent moved by 1.6e-9 between it and 1e-9 (docs/pde.md, "Weak dissipation")
 BAND_TOLERANCE = 1e-5
+#: The settle tolerances that --band and --r80 run side by side
+TOLERANCES = (("baseline", pde_base.SETTLED), ("product", BAND_TOLERANCE))
 
 
 def band_side_by_side() -> None:
     params = BedParameters(gamma=1.2, R=160.0)
-    for label, tolerance in (("baseline", pde_base.SETTLED), ("product", BAND_TOLERANCE)):
+    for label, tolerance in TOLERANCES:
         started, start, exponents, periods = time.perf_counter(), None, [], []
         for nz in (3168, 6336):
             base = settled_state(params, Grid(nz, 3152), tolerance=tolerance,
@@ -171,7 +173,7 @@ def band_side_by_side() -> None:
 def r80_side_by_side() -> None:
     params = BedParameters(gamma=1.2, R=80.0)
     grid = Grid.resolving(params, 0.5)
-    for label, tolerance in (("baseline", pde_base.SETTLED), ("product", BAND_TOLERANCE)):
+    for label, tolerance in TOLERANCES:
         exponent, base_s, floquet_s, periods = one_exponent(params, grid, tolerance)
         print(f"R = 80, {grid.nz} cells x {grid.steps} steps, settled to {tolerance:g} ({label}): "
               f"{(base_s + floquet_s) / 60:.2f} min (state {base_s:.1f} s, {periods} periods; "
