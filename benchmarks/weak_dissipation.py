@@ -40,7 +40,8 @@ and drive, the limit of its two finest grids in the cells over those orders
 widened by the step's bound where a halving of the step was measured; and for
 each drive, R_c of the largest exponent over those modes, between the largest R
 that decays and the smallest that grows, beside the paper's two theories' R_c.
-``weak.png`` plots m = 1 against the cells, and the limits against R.
+``weak.png`` plots m = 1 against the cells, its limits against R, and the
+(R, Gamma) plane: the signs, R_c and the theories' R_c.
 ``--docs`` pastes the four tables into docs/pde.md, whose "Weak dissipation"
 section prints them (a test keeps the two equal).
 
@@ -113,6 +114,9 @@ DOCS_SECTION = ("## Weak dissipation", "## Tall boxes")
 
 #: The box's width; its height and temperature are BedParameters' defaults (10)
 WIDTH = 10.0
+
+#: The largest R searched for the paper's theories' R_c
+THEORY_R_MAX = 1e4
 
 #: The scheme's order in space and in time (central differences, TR-BDF2)
 SCHEME_ORDER = 2.0
@@ -358,12 +362,13 @@ def cells_limits(records: list[dict[str, Any]], m: int = 1) -> list[CellsLimit]:
     return limits
 
 
-def _zero_in_log_r(points: list[tuple[float, float]]) -> float | None:
-    """Where the broken line through (ln R, value) first crosses zero upwards."""
+def _zero_in_log_r(points: list[tuple[float, float]]) -> float:
+    """Where the broken line through (ln R, value), which starts below zero and
+    ends above it, first crosses zero upwards."""
     for (r0, v0), (r1, v1) in zip(points, points[1:]):
         if v0 < 0 <= v1:
             return math.exp(math.log(r0) + (math.log(r1) - math.log(r0)) * -v0 / (v1 - v0))
-    return None
+    raise ValueError(f"the line through {points} does not cross zero upwards")
 
 
 def _theory_onset_r(method: Method, gamma: float) -> float:
@@ -372,7 +377,8 @@ def _theory_onset_r(method: Method, gamma: float) -> float:
 
     def peak(R: float) -> float:
         return peak_function(method, ModelParameters(R=R, T=temperature, L=WIDTH, m=1))(gamma).value
-    return float(brentq(peak, 0.5, 160.0, xtol=1e-3))
+    # R_c grows without bound as Gamma falls to 1 (eq. 9's is 243 at Gamma = 1.02)
+    return float(brentq(peak, 0.5, THEORY_R_MAX, xtol=1e-3)) if peak(THEORY_R_MAX) > 0 else math.inf
 
 
 def leading(limits: list[CellsLimit]) -> list[tuple[CellsLimit, tuple[int, ...]]]:
@@ -396,30 +402,62 @@ def leading(limits: list[CellsLimit]) -> list[tuple[CellsLimit, tuple[int, ...]]
     return combined
 
 
-def neutral_curve(limits: list[CellsLimit]) -> list[str]:
-    """Per drive, R_c of the largest exponent over the modes with limits: the
-    bracket between the largest R that decays and the smallest that grows, and
-    where the bands' lines cross zero between them."""
-    lines = []
+@dataclass(frozen=True)
+class Onset:
+    """One drive's R_c: the bracket between the largest R that decays and the
+    smallest that grows (``decays``, ``grows``), and where the lines through the
+    bands' middles, high and low ends cross zero in ln R between them (``R_c``,
+    ``low``, ``high``: a higher exponent crosses at a lower R); ``mode`` is the
+    band that grows at ``grows``."""
+
+    gamma: float
+    decays: float
+    grows: float
+    R_c: float
+    low: float
+    high: float
+    mode: CellsLimit
+
+
+def onset(column: list[CellsLimit]) -> Onset | None:
+    """R_c from one drive's bands of its largest exponent, sorted by R; None where
+    no R is decided to grow above one decided to decay."""
+    grows = [c.R for c in column if c.sign == "grows"]
+    decays = [c.R for c in column if c.sign == "decays" and (not grows or c.R < grows[0])]
+    if not grows or not decays:
+        return None
+    inside = [c for c in column if decays[-1] <= c.R <= grows[0]]
+    # every line starts below zero (decays[-1]'s band) and ends above it (grows[0]'s)
+    low, middle, high = (_zero_in_log_r([(c.R, getattr(c, end)) for c in inside])
+                         for end in ("high", "mid", "low"))
+    return Onset(column[0].gamma, decays[-1], grows[0], middle, low, high,
+                 next(c for c in inside if c.R == grows[0]))
+
+
+def _columns(limits: list[CellsLimit]) -> list[list[tuple[CellsLimit, tuple[int, ...]]]]:
+    """The bands of the largest exponent (with their modes), a drive at a time, by R."""
     largest = leading(limits)
-    for gamma in sorted({c.gamma for c in limits}):
-        column = sorted((c for c in largest if c[0].gamma == gamma), key=lambda c: c[0].R)
-        grows = [c.R for c, _ in column if c.sign == "grows"]
-        decays = [c.R for c, _ in column
-                  if c.sign == "decays" and (not grows or c.R < grows[0])]
+    return [sorted((c for c in largest if c[0].gamma == gamma), key=lambda c: c[0].R)
+            for gamma in sorted({c.gamma for c in limits})]
+
+
+def neutral_curve(limits: list[CellsLimit]) -> list[str]:
+    """Per drive, R_c of the largest exponent over the modes with limits (onset),
+    beside the paper's two theories' R_c at that drive."""
+    lines = []
+    for column in _columns(limits):
+        gamma = column[0][0].gamma
         theories = (f"{_theory_onset_r('averaged', gamma):.2f} | "
                     f"{_theory_onset_r('floquet', gamma):.2f}")
-        if not grows or not decays:
+        found = onset([c for c, _ in column])
+        if found is None:
             signs = "; ".join(f"{c.R:g}: {c.sign} (m = {', '.join(map(str, modes))})"
                               for c, modes in column)
             lines.append(f"| {gamma:g} | no crossing decided (R {signs}) | | | {theories} |")
             continue
-        inside = [c for c, _ in column if decays[-1] <= c.R <= grows[0]]
-        ends = [_zero_in_log_r([(c.R, getattr(c, end)) for c in inside])
-                for end in ("high", "mid", "low")]
-        onset = next(c for c in inside if c.R == grows[0])
-        lines.append(f"| {gamma:g} | {decays[-1]:g}–{grows[0]:g} | {ends[1]:.0f} "
-                     f"({ends[0]:.0f}–{ends[2]:.0f}) | m = {onset.m}, {onset.kind} | {theories} |")
+        lines.append(f"| {gamma:g} | {found.decays:g}–{found.grows:g} | {found.R_c:.0f} "
+                     f"({found.low:.0f}–{found.high:.0f}) | m = {found.mode.m}, "
+                     f"{found.mode.kind} | {theories} |")
     return lines
 
 
@@ -439,6 +477,12 @@ def _typeset(table: str) -> str:
     return re.sub(r"(?<![\w.])-(?=[\d.])", "\u2212", table)
 
 
+def every_limit(records: list[dict[str, Any]]) -> list[CellsLimit]:
+    """The limit bands of every mode that a pair of grids ran, mode by mode."""
+    modes = sorted({d["m"] for r in records for d in r["modes"]})
+    return [c for m in modes for c in cells_limits(records, m)]
+
+
 def report_tables(records: list[dict[str, Any]]) -> list[str]:
     """The report's four tables: the points, the observed orders, the limit
     bands and the neutral curve."""
@@ -451,8 +495,7 @@ def report_tables(records: list[dict[str, Any]]) -> list[str]:
                     f"{r['modes_s']:.0f} | {r['maxrss_GB']:.1f} |")
     orders = ["| R | Γ | refined | grids | increments, observed order | its limit |",
               "| --- | --- | --- | --- | --- | --- |", *refinements(records)]
-    modes = sorted({d["m"] for r in records for d in r["modes"]})
-    limits = [c for m in modes for c in cells_limits(records, m)]
+    limits = every_limit(records)
     bands = ["| R | Γ | m | grids | limit (cells, step) | sign | leading multiplier |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
     for c in limits:
@@ -503,9 +546,10 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> list[str]:
 
     tables = report_tables(records)
     (out / "weak.md").write_text("\n\n".join(tables) + "\n")
-    limits = cells_limits(records)
+    limits = every_limit(records)
+    m1 = [c for c in limits if c.m == 1]
 
-    figure, (axes, onset) = plt.subplots(1, 2, figsize=(13, 4.8))
+    figure, (axes, onset_axes, plane) = plt.subplots(1, 3, figsize=(18, 7), layout="constrained")
     for key in sorted({(*_series(r), _octave(r["steps"])) for r in records}):
         R, gamma, _ = key
         group = [r for r in records if (*_series(r), _octave(r["steps"])) == key]
@@ -516,23 +560,67 @@ def write_report(out: Path, records: list[dict[str, Any]]) -> list[str]:
     axes.set_xscale("log", base=2)
     axes.set_xlabel("cells in z")
     axes.set_ylabel("m = 1 exponent")
-    axes.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0))
-    for gamma in sorted({c.gamma for c in limits}):
-        column = sorted((c for c in limits if c.gamma == gamma), key=lambda c: c.R)
-        onset.errorbar([c.R for c in column], [c.mid for c in column],
-                       yerr=[[c.mid - c.low for c in column], [c.high - c.mid for c in column]],
-                       fmt="o-", capsize=3, label=f"Γ = {gamma:g}")
-    onset.axhline(0.0, color="k", lw=0.8)
-    onset.set_xscale("log", base=2)
-    computed = sorted({c.R for c in limits})
-    onset.set_xticks(computed, [f"{R:g}" for R in computed])
-    onset.set_xlabel("R")
-    onset.set_ylabel("m = 1 exponent, limit of the cells")
-    if limits:
-        onset.legend(fontsize=7)
-    figure.tight_layout()
+    axes.legend(fontsize=6, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.12))
+    for gamma in sorted({c.gamma for c in m1}):
+        column = sorted((c for c in m1 if c.gamma == gamma), key=lambda c: c.R)
+        onset_axes.errorbar([c.R for c in column], [c.mid for c in column],
+                            yerr=[[c.mid - c.low for c in column],
+                                  [c.high - c.mid for c in column]],
+                            fmt="o-", capsize=3, label=f"Γ = {gamma:g}")
+    onset_axes.axhline(0.0, color="k", lw=0.8)
+    onset_axes.set_xscale("log", base=2)
+    computed = sorted({c.R for c in m1})
+    onset_axes.set_xticks(computed, [f"{R:g}" for R in computed])
+    onset_axes.set_xlabel("R")
+    onset_axes.set_ylabel("m = 1 exponent, limit of the cells")
+    if m1:
+        onset_axes.legend(fontsize=7)
+    _plot_plane(plane, limits)
     figure.savefig(out / "weak.png", dpi=120)
     return tables
+
+
+#: How the (R, Gamma) plane marks each sign of the largest exponent
+SIGN_MARKS: dict[str, dict[str, Any]] = {
+    "grows": {"marker": "o", "color": "C3"},
+    "grows in the cells, step unchecked": {"marker": "o", "color": "C3", "fillstyle": "none"},
+    "decays": {"marker": "o", "color": "C0"},
+    "decays in the cells, step unchecked": {"marker": "o", "color": "C0", "fillstyle": "none"},
+    "undecided": {"marker": "x", "color": "0.4"}}
+
+
+def _plot_plane(plane: Any, limits: list[CellsLimit]) -> None:
+    """The (R, Gamma) plane: the sign of the largest exponent at each point, R_c
+    with its range at each drive where one is located, and the paper's theories'
+    R_c at the same drives."""
+    columns = _columns(limits)
+    labelled: set[str] = set()
+
+    def once(label: str) -> str | None:
+        """The legend's label the first time it is drawn."""
+        first = label not in labelled
+        labelled.add(label)
+        return label if first else None
+
+    for column in columns:
+        for c, _ in column:
+            plane.plot(c.R, c.gamma, linestyle="none", label=once(c.sign), **SIGN_MARKS[c.sign])
+        found = onset([c for c, _ in column])
+        if found is not None:
+            plane.errorbar(found.R_c, found.gamma, fmt="s", color="k", capsize=3,
+                           xerr=[[found.R_c - found.low], [found.high - found.R_c]],
+                           label=once("R_c (range)"))
+    gammas = [column[0][0].gamma for column in columns]
+    theories: tuple[tuple[Method, str], ...] = (("averaged", "averaged theory"),
+                                                ("floquet", "eq. 9"))
+    for method, name in theories:
+        plane.plot([_theory_onset_r(method, g) for g in gammas], gammas, "--", label=f"{name} R_c")
+    plane.set_xscale("log")
+    plane.set_xlabel("R")
+    plane.set_ylabel("Γ")
+    plane.set_title("largest exponent over the modes run", fontsize=9)
+    if columns:
+        plane.legend(fontsize=7)
 
 
 def _point(text: str) -> tuple[float, float, int, int, tuple[int, ...]]:

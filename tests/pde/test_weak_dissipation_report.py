@@ -104,6 +104,23 @@ def test_no_crossing_is_claimed_where_no_r_grows() -> None:
     assert not math.isnan(float(line.strip("|").split("|")[-1]))
 
 
+def test_the_theories_r_c_is_found_beyond_r_160_as_the_drive_nears_1() -> None:
+    # eq. 9's R_c at Gamma = 1.02 is about 243, past the search's old end (160)
+    records = [dict(r, gamma=1.02) for r in series(160.0, -6e-4) + series(320.0, 1e-3)]
+    (line,) = weak.neutral_curve(weak.cells_limits(records))
+    averaged, floquet = (float(c) for c in line.strip("|").split("|")[-2:])
+    assert 160 < floquet < 320
+    assert averaged < floquet
+
+
+def test_the_report_draws_the_plane_of_signs_and_r_c(tmp_path: Path) -> None:
+    costs = {"state_s": 1.0, "periods": 9, "modes_s": 1.0, "maxrss_GB": 1.0}
+    records = [dict(r, **costs) for r in series(160.0, -6e-4) + series(320.0, 1.5e-3)]
+    weak.write_report(tmp_path, records)
+    assert (tmp_path / "weak.png").stat().st_size > 0
+    assert "| 1.2 | 160–320 |" in (tmp_path / "weak.md").read_text()
+
+
 def test_a_saved_record_replaces_its_grid_and_keeps_the_others(tmp_path: Path) -> None:
     path = tmp_path / "records.json"
     for nz, exponent in [(6336, 1e-4), (3168, 2e-4), (6336, 3e-4)]:
