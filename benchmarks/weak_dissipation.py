@@ -7,9 +7,10 @@ period.  At R = 160 the resolving grid (pyanalysis.pde.params.Grid.resolving)
 is 12656 x 12576; the default series goes to 12672 cells at 3152 steps and to
 6336 steps at 1584 cells, each direction refined alone, so that an observed
 order can be read from three grids that differ in one of them; at R = 320
-(resolving grid 25312 x 25152) it goes to 12672 cells at 6304 steps.  Between
-them (R = 200-280) and at Gamma = 1.1, 1.6 and 2.0 it runs pairs, 3168 and
-6336 cells at one step, and a halving of the step, for the limit bands that place R_c.
+(resolving grid 25312 x 25152) and at R = 200 it goes to 12672 cells at 6304
+steps.  At R = 240 and 280 and at Gamma = 1.02-1.1, 1.6 and 2.0 it runs pairs,
+3168 and 6336 cells at one step, and a halving of the step, for the limit bands
+that place R_c.
 
 Run:  .venv/bin/python benchmarks/weak_dissipation.py [--out runs/weak]
           [--records docs/data/weak_dissipation.json]
@@ -88,7 +89,8 @@ DEFAULT_POINTS = [
     (160.0, 2.0, 3168, 6304, (1, 2)), (160.0, 2.0, 3168, 12608, (1,)),
     (160.0, 2.0, 6336, 6304, (1,)),
     (200.0, 1.2, 3168, 3152, (1,)), (200.0, 1.2, 3168, 6304, (1,)),
-    (200.0, 1.2, 6336, 3152, (1,)), (200.0, 1.2, 6336, 6304, (1,)),
+    (200.0, 1.2, 6336, 3152, (1,)), (200.0, 1.2, 6336, 6304, (1,)), (200.0, 1.2, 12672, 6304, (1,)),
+    (240.0, 1.02, 3168, 6304, (1,)), (240.0, 1.02, 6336, 3152, (1,)), (240.0, 1.02, 6336, 6304, (1,)),
     (240.0, 1.05, 3168, 6304, (1,)), (240.0, 1.05, 6336, 3152, (1,)), (240.0, 1.05, 6336, 6304, (1,)),
     (240.0, 1.1, 3168, 6304, (1,)), (240.0, 1.1, 6336, 3152, (1,)), (240.0, 1.1, 6336, 6304, (1,)),
     (240.0, 1.2, 3168, 6304, (1, 2)), (240.0, 1.2, 6336, 3152, (1,)), (240.0, 1.2, 6336, 6304, (1, 2)),
