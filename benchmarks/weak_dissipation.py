@@ -69,11 +69,12 @@ import numpy as np
 from scipy.optimize import brentq
 
 from pyanalysis.analysis.convergence import limit_band, richardson
-from pyanalysis.errors import StageFailed
+from pyanalysis.errors import ParameterError, StageFailed
 from pyanalysis.pde.base import SETTLED, regrid
 from pyanalysis.pde.floquet import floquet_modes
 from pyanalysis.pde.params import BedParameters, Grid
 from pyanalysis.pde.stability import settled_state, wavenumber
+from pyanalysis.theory.bounce import check_gamma
 from pyanalysis.theory.onset import Method, peak_function
 from pyanalysis.theory.stability import ModelParameters
 
@@ -90,10 +91,11 @@ DEFAULT_POINTS = [
     (160.0, 2.0, 6336, 6304, (1,)),
     (200.0, 1.2, 3168, 3152, (1,)), (200.0, 1.2, 3168, 6304, (1,)),
     (200.0, 1.2, 6336, 3152, (1,)), (200.0, 1.2, 6336, 6304, (1,)), (200.0, 1.2, 12672, 6304, (1,)),
+    (240.0, 1.0, 3168, 6304, (1,)),
     (240.0, 1.02, 3168, 6304, (1,)), (240.0, 1.02, 6336, 3152, (1,)), (240.0, 1.02, 6336, 6304, (1,)),
     (240.0, 1.05, 3168, 6304, (1,)), (240.0, 1.05, 6336, 3152, (1,)), (240.0, 1.05, 6336, 6304, (1,)),
     (240.0, 1.1, 3168, 6304, (1,)), (240.0, 1.1, 6336, 3152, (1,)), (240.0, 1.1, 6336, 6304, (1,)),
-    (240.0, 1.2, 3168, 6304, (1, 2)), (240.0, 1.2, 6336, 3152, (1,)), (240.0, 1.2, 6336, 6304, (1, 2)),
+    (240.0, 1.2, 3168, 6304, (1, 2)), (240.0, 1.2, 6336, 3152, (1, 2)), (240.0, 1.2, 6336, 6304, (1, 2)),
     (240.0, 1.6, 3168, 6304, (1,)), (240.0, 1.6, 3168, 12608, (1,)),
     (240.0, 1.6, 6336, 6304, (1,)),
     (280.0, 1.6, 3168, 6304, (1,)), (280.0, 1.6, 6336, 6304, (1,)),
@@ -374,7 +376,12 @@ def _zero_in_log_r(points: list[tuple[float, float]]) -> float:
 
 
 def _theory_onset_r(method: Method, gamma: float) -> float:
-    """R where the paper's theory (m = 1, maximised over q) changes sign at ``gamma``."""
+    """R where the paper's theory (m = 1, maximised over q) changes sign at
+    ``gamma``; NaN outside the drives its flight exists for (Gamma <= 1: no launch)."""
+    try:
+        check_gamma(gamma)
+    except ParameterError:
+        return math.nan
     temperature = BedParameters(gamma=gamma).T
 
     def peak(R: float) -> float:
@@ -449,8 +456,8 @@ def neutral_curve(limits: list[CellsLimit]) -> list[str]:
     lines = []
     for column in _columns(limits):
         gamma = column[0][0].gamma
-        theories = (f"{_theory_onset_r('averaged', gamma):.2f} | "
-                    f"{_theory_onset_r('floquet', gamma):.2f}")
+        theories = " | ".join("no flight" if math.isnan(r) else f"{r:.2f}" for r in
+                              (_theory_onset_r("averaged", gamma), _theory_onset_r("floquet", gamma)))
         found = onset([c for c, _ in column])
         if found is None:
             signs = "; ".join(f"{c.R:g}: {c.sign} (m = {', '.join(map(str, modes))})"

@@ -113,6 +113,13 @@ def test_the_theories_r_c_is_found_beyond_r_160_as_the_drive_nears_1() -> None:
     assert averaged < floquet
 
 
+def test_the_theories_have_no_r_c_where_their_bed_does_not_fly() -> None:
+    records = [dict(r, gamma=1.0) for r in series(160.0, -6e-4) + series(320.0, 1e-3)]
+    (line,) = weak.neutral_curve(weak.cells_limits(records))
+    assert line.strip("|").split("|")[-2:] == [" no flight ", " no flight "]
+    assert "| 1 | 160–320 |" in line
+
+
 def test_the_report_draws_the_plane_of_signs_and_r_c(tmp_path: Path) -> None:
     costs = {"state_s": 1.0, "periods": 9, "modes_s": 1.0, "maxrss_GB": 1.0}
     records = [dict(r, **costs) for r in series(160.0, -6e-4) + series(320.0, 1.5e-3)]
