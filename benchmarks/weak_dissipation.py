@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import argparse
 import fcntl
+import functools
 import json
 import math
 import re
@@ -376,6 +377,7 @@ def _zero_in_log_r(points: list[tuple[float, float]]) -> float:
     raise ValueError(f"the line through {points} does not cross zero upwards")
 
 
+@functools.cache  # the table and the figure both ask, a brentq over the theory each
 def _theory_onset_r(method: Method, gamma: float) -> float:
     """R where the paper's theory (m = 1, maximised over q) changes sign at
     ``gamma``; NaN outside the drives its flight exists for (Gamma <= 1: no launch)."""
