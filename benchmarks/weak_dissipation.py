@@ -393,6 +393,13 @@ def _theory_onset_r(method: Method, gamma: float) -> float:
     return float(brentq(peak, 0.5, THEORY_R_MAX, xtol=1e-3)) if peak(THEORY_R_MAX) > 0 else math.inf
 
 
+def _theory_text(R_c: float) -> str:
+    """A theory's R_c as the table prints it, saying so where there is none."""
+    if math.isnan(R_c):
+        return "no flight"
+    return f"> {THEORY_R_MAX:g}" if math.isinf(R_c) else f"{R_c:.2f}"
+
+
 def leading(limits: list[CellsLimit]) -> list[tuple[CellsLimit, tuple[int, ...]]]:
     """Per R and drive, the band of the largest exponent over the modes that have
     a limit there, and those modes.
@@ -459,8 +466,8 @@ def neutral_curve(limits: list[CellsLimit]) -> list[str]:
     lines = []
     for column in _columns(limits):
         gamma = column[0][0].gamma
-        theories = " | ".join("no flight" if math.isnan(r) else f"{r:.2f}" for r in
-                              (_theory_onset_r("averaged", gamma), _theory_onset_r("floquet", gamma)))
+        theories = " | ".join(_theory_text(_theory_onset_r(method, gamma))
+                              for method in ("averaged", "floquet"))
         found = onset([c for c, _ in column])
         if found is None:
             signs = "; ".join(f"{c.R:g}: {c.sign} (m = {', '.join(map(str, modes))})"

@@ -120,6 +120,13 @@ def test_the_theories_have_no_r_c_where_their_bed_does_not_fly() -> None:
     assert "| 1 | 160–320 |" in line
 
 
+def test_a_theory_that_does_not_grow_in_the_range_searched_says_so() -> None:
+    # just above Gamma = 1 the flight is so short that eq. 9 grows nowhere below R = 1e4
+    records = [dict(r, gamma=1.0001) for r in series(160.0, -6e-4) + series(320.0, 1e-3)]
+    (line,) = weak.neutral_curve(weak.cells_limits(records))
+    assert line.strip("|").split("|")[-1] == f" > {weak.THEORY_R_MAX:g} "
+
+
 def test_the_report_draws_the_plane_of_signs_and_r_c(tmp_path: Path) -> None:
     costs = {"state_s": 1.0, "periods": 9, "modes_s": 1.0, "maxrss_GB": 1.0}
     records = [dict(r, **costs) for r in series(160.0, -6e-4) + series(320.0, 1.5e-3)]
