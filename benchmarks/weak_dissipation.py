@@ -127,6 +127,9 @@ WIDTH = 10.0
 #: The largest R searched for the paper's theories' R_c
 THEORY_R_MAX = 1e4
 
+#: The paper's two theories the report sets beside the PDE's R_c, and their names
+THEORIES: tuple[tuple[Method, str], ...] = (("averaged", "averaged"), ("floquet", "eq. 9"))
+
 #: The scheme's order in space and in time (central differences, TR-BDF2)
 SCHEME_ORDER = 2.0
 #: How far from it an observed order may be for its Richardson limit to be given
@@ -469,8 +472,7 @@ def neutral_curve(limits: list[CellsLimit]) -> list[str]:
     lines = []
     for column in _columns(limits):
         gamma = column[0][0].gamma
-        theories = " | ".join(_theory_text(_theory_onset_r(method, gamma))
-                              for method in ("averaged", "floquet"))
+        theories = " | ".join(_theory_text(_theory_onset_r(method, gamma)) for method, _ in THEORIES)
         found = onset([c for c, _ in column])
         if found is None:
             signs = "; ".join(f"{c.R:g}: {c.sign} (m = {', '.join(map(str, modes))})"
@@ -524,7 +526,8 @@ def report_tables(records: list[dict[str, Any]]) -> list[str]:
         bands.append(f"| {c.R:g} | {c.gamma:g} | {c.m} | "
                      f"{' → '.join(f'{nz}×{steps}' for nz, steps in c.grids)} | "
                      f"{c.low:+.6f} to {c.high:+.6f} | {c.sign} | {c.kind} |")
-    curve = ["| Γ | R_c bracket | R_c (range) | at onset | averaged R_c | eq. 9 R_c |",
+    theories = " | ".join(f"{name} R_c" for _, name in THEORIES)
+    curve = [f"| Γ | R_c bracket | R_c (range) | at onset | {theories} |",
              "| --- | --- | --- | --- | --- | --- |", *neutral_curve(limits)]
     return [_typeset("\n".join(t)) for t in (rows, orders, bands, curve)]
 
@@ -633,9 +636,7 @@ def _plot_plane(plane: Any, limits: list[CellsLimit]) -> None:
                            xerr=[[found.R_c - found.low], [found.high - found.R_c]],
                            label=once("R_c (range)"))
     gammas = [column[0][0].gamma for column in columns]
-    theories: tuple[tuple[Method, str], ...] = (("averaged", "averaged theory"),
-                                                ("floquet", "eq. 9"))
-    for method, name in theories:
+    for method, name in THEORIES:
         plane.plot([_theory_onset_r(method, g) for g in gammas], gammas, "--", label=f"{name} R_c")
     plane.set_xscale("log")
     plane.set_xlabel("R")
